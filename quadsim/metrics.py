@@ -438,7 +438,7 @@ def _windows(
     out = []
     for start, end in windows:
         start, end = float(start), float(end)
-        if not end > start:
+        if not end > start and start <= float(time[-1]):  # one opening after the run is empty
             raise ValueError(f"a disturbance window needs end > start, got ({start}, {end})")
         later = [s for s in starts if s > start]
         until = min(later[0] if later else math.inf, float(time[-1]))

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
+from quadsim.disturbances import ConstantWrench, windows
 from quadsim.metrics import compute_metrics
 from quadsim.telemetry import Telemetry
 
@@ -66,3 +67,15 @@ def test_window_after_the_run_is_kept_but_empty() -> None:
     assert m["windows"][1]["channels"] == {}
     with pytest.raises(ValueError, match="end > start"):
         compute_metrics(Telemetry.from_columns(t), windows=[(1.0, 1.0)])
+
+
+def test_window_opening_at_the_end_of_a_shortened_run_is_empty() -> None:
+    # A scenario shortened with duration=2 whose steady wind starts at 2 s: windows() clips
+    # the window to (2.0, 2.0), which must give an empty window, not an error (this broke
+    # every metric of a sweep that shortened tilted_deck).
+    t = np.arange(0.0, 2.0, DT)
+    wind = ConstantWrench(start=2.0, onset=1.0, force=(1.0, 0.0, 0.0))
+    spans = windows([wind], duration=2.0)
+    assert spans == ((2.0, 2.0),)
+    m = compute_metrics(Telemetry.from_columns(t), windows=spans)
+    assert m["windows"][0]["channels"] == {}
