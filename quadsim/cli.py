@@ -14,7 +14,7 @@ from pathlib import Path
 
 from quadsim import compare as compare_cmd
 from quadsim import reproduce as reproduce_cmd
-from quadsim import sinks, sweep
+from quadsim import sinks, sweep, sweep_plots
 from quadsim.errors import ConfigError, QuadsimError
 from quadsim.export import add_export_command, run_export
 
@@ -30,6 +30,7 @@ examples:
   quadsim compare case3_attitude --controllers ap-adrc,rbf-adrc
   quadsim reproduce                                  # the paper-vs-measured table
   quadsim sweep scenarios/sweeps/gust_robustness.yaml --workers 2
+  quadsim plot-sweep runs/sweeps/gust_robustness      # success rate / metric vs parameter
   quadsim crosscheck                                 # MuJoCo vs the paper's analytic model
   quadsim scenario tilted_deck --rerun --video       # also write run.rrd and video.mp4
   quadsim render runs/tilted_deck/<time> --camera deck
@@ -82,6 +83,7 @@ def _parser() -> argparse.ArgumentParser:
     compare_cmd.add_compare_command(sub)
     reproduce_cmd.add_reproduce_command(sub)
     sweep.add_sweep_command(sub)
+    sweep_plots.add_plot_sweep_command(sub)
     return p
 
 
@@ -198,6 +200,8 @@ def main(argv: list[str] | None = None) -> int:
             return reproduce_cmd.run_reproduce(args)
         if args.command == "sweep":
             return sweep.run_sweep_command(args)
+        if args.command == "plot-sweep":
+            return sweep_plots.run_plot_sweep_command(args)
         if args.command in sinks.COMMANDS:
             sinks.prepare(args)
             return sinks.run_command(args)
