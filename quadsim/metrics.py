@@ -65,7 +65,12 @@ point; ``deck_pose`` = (heave, roll, pitch)); deck coordinates of the COM are
   level_tolerance`` (2 deg) holds for ``hold`` seconds;
 * ``time_to_hover_s``: from lift-off to the first moment, at or after the reference
   position stops changing, from which ``|reference_position - position| <=
-  hover_tolerance`` (0.05 m) holds for ``hold`` seconds.
+  hover_tolerance`` (0.05 m) holds for ``hold`` seconds;
+* ``clean`` and ``problems``: the take-off acceptance of issue #4 — it lifted off, no
+  tip-over (max tilt < :data:`CLEAN_MAX_TILT_RAD`), slip < :data:`CLEAN_MAX_SLIP_M`, no
+  re-contact, level within :data:`CLEAN_LEVEL_WITHIN_S` of lift-off and within the hover
+  tolerance at the end; ``problems`` names each criterion missed, joined by "; " (empty
+  when clean).
 """
 
 from __future__ import annotations
@@ -75,7 +80,7 @@ import json
 import math
 import os
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -164,6 +169,14 @@ class ControlMetrics:
     saturation_time_per_rotor_s: tuple[float, ...] | None
 
 
+CLEAN_MAX_SLIP_M = 0.02
+"""m: largest slip on the deck before lift-off of a clean take-off."""
+CLEAN_MAX_TILT_RAD = math.radians(45.0)
+"""rad: a tilt beyond this after lift-off is a tip-over."""
+CLEAN_LEVEL_WITHIN_S = 1.5
+"""s: a clean take-off is level within this time of lift-off."""
+
+
 @dataclass(frozen=True)
 class TakeoffMetrics:
     """Take-off from the deck (module docstring, "Take-off")."""
@@ -177,6 +190,32 @@ class TakeoffMetrics:
     level_tolerance_rad: float
     hover_tolerance_m: float
     hold_s: float
+    problems: str = field(init=False)
+    clean: bool = field(init=False)
+
+    def __post_init__(self) -> None:
+        problems = takeoff_problems(self)
+        object.__setattr__(self, "problems", "; ".join(problems))
+        object.__setattr__(self, "clean", not problems)
+
+
+def takeoff_problems(t: TakeoffMetrics) -> tuple[str, ...]:
+    """The clean-take-off criteria ``t`` misses, one phrase each (module docstring)."""
+    if t.liftoff_time_s is None:
+        return ("never lifted off",)
+    problems = []
+    if t.max_tilt_rad is not None and t.max_tilt_rad > CLEAN_MAX_TILT_RAD:
+        problems.append(f"tipped over ({math.degrees(t.max_tilt_rad):.1f} deg)")
+    if t.slip_m >= CLEAN_MAX_SLIP_M:
+        problems.append(f"slipped {t.slip_m:.4f} m on the deck")
+    if t.recontacts:
+        problems.append(f"{t.recontacts} deck re-contacts")
+    if t.time_to_level_s is None or t.time_to_level_s > CLEAN_LEVEL_WITHIN_S:
+        level = "never" if t.time_to_level_s is None else f"{t.time_to_level_s:.2f} s"
+        problems.append(f"level {level} after lift-off")
+    if t.time_to_hover_s is None:
+        problems.append("not within the hover tolerance at the end")
+    return tuple(problems)
 
 
 def channel_errors(telemetry: Telemetry) -> dict[str, tuple[np.ndarray, np.ndarray]]:

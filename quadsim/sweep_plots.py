@@ -5,8 +5,9 @@ parameter (every ``param.*`` column with two or more values, other than the cont
 the seed), ``sweep_<parameter>.png`` with two panels sharing the parameter axis, one line
 or marker set per controller:
 
-* **success rate**: the fraction of runs whose status is ``ok`` at each value of the
-  parameter (the other swept parameters and the seeds pooled);
+* **success rate**: the fraction of runs that succeeded at each value of the parameter
+  (the other swept parameters and the seeds pooled): status ``ok`` and, for a take-off,
+  a clean one (``metric.takeoff.clean``, :mod:`quadsim.metrics`);
 * **metric**: every run's value of the chosen metric (dots) and its median per value (line).
 
 A parameter with more than :data:`MAX_LEVELS` distinct values (random samples) is binned
@@ -39,6 +40,7 @@ __all__ = [
     "read_results",
     "run_plot_sweep_command",
     "series",
+    "succeeded",
     "swept_parameters",
 ]
 
@@ -71,6 +73,12 @@ def _number(text: str | None) -> float:
         return float(text) if text not in (None, "") else math.nan
     except ValueError:
         return math.nan
+
+
+def succeeded(row: Mapping[str, str]) -> bool:
+    """Status ``ok`` and, where the row has a take-off, a clean one."""
+    clean = row.get("metric.takeoff.clean")
+    return row.get("status") == "ok" and (clean in (None, "") or clean == "True")
 
 
 def swept_parameters(rows: Sequence[Mapping[str, str]]) -> list[str]:
@@ -118,7 +126,7 @@ class Series:
     x: np.ndarray
     """(L,) parameter value of each level (bin median when binned)."""
     success_rate: np.ndarray
-    """(L,) fraction of the level's runs with status ``ok``."""
+    """(L,) fraction of the level's runs that :func:`succeeded`."""
     runs: np.ndarray
     """(L,) runs at each level."""
     metric_median: np.ndarray
@@ -133,7 +141,7 @@ def series(
     """Per controller, success rate and metric median at each level of ``parameter``."""
     x = np.array([_number(r.get(parameter)) for r in rows])
     level, centres = _levels(x)
-    ok = np.array([r.get("status") == "ok" for r in rows])
+    ok = np.array([succeeded(r) for r in rows])
     controller = np.array([r.get("controller", "") for r in rows])
     column = f"metric.{metric}" if metric else None
     values = np.array([_number(r.get(column)) if column else math.nan for r in rows])
@@ -194,7 +202,7 @@ def plot_sweep(
             if metric:
                 axes[1].plot(*s.points, ".", color=f"C{i}", alpha=0.45)
                 axes[1].plot(s.x, s.metric_median, "s-", color=f"C{i}", label=f"{name} median")
-        axes[0].set_ylabel("success rate (status ok)")
+        axes[0].set_ylabel("success rate")
         axes[0].set_ylim(-0.05, 1.05)
         if metric:
             axes[1].set_ylabel(metric)

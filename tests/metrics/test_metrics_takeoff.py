@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from quadsim.conventions import euler_zyx_to_matrix
-from quadsim.metrics import DeckFrame, compute_metrics
+from quadsim.metrics import DeckFrame, TakeoffMetrics, compute_metrics
 from quadsim.telemetry import Telemetry
 
 DT = 1e-3
@@ -90,6 +90,33 @@ def test_takeoff_metrics_of_a_known_trajectory() -> None:
     assert take["time_to_level_s"] == pytest.approx(0.3 * math.log(0.2 / math.radians(2)), abs=2e-3)
     # hover: the reference stops at 3 s; 0.3 e^{-(t-3)/0.5} <= 0.05 from t = 3 + 0.5 ln 6
     assert take["time_to_hover_s"] == pytest.approx(3.0 + 0.5 * math.log(6) - LIFTOFF, abs=2e-3)
+    # the one re-contact is the only acceptance criterion this trajectory misses
+    assert take["clean"] is False and take["problems"] == "1 deck re-contacts"
+
+
+def test_clean_takeoff_criteria() -> None:
+    base = dict(
+        liftoff_time_s=1.0,
+        slip_m=0.001,
+        recontacts=0,
+        max_tilt_rad=0.3,
+        time_to_level_s=1.2,
+        time_to_hover_s=2.0,
+        level_tolerance_rad=math.radians(2),
+        hover_tolerance_m=0.05,
+        hold_s=0.5,
+    )
+    assert TakeoffMetrics(**base).clean
+    cases = {
+        "slip_m": (0.02, "slipped 0.0200 m"),
+        "max_tilt_rad": (math.radians(60), "tipped over (60.0 deg)"),
+        "time_to_level_s": (1.51, "level 1.51 s after lift-off"),
+        "time_to_hover_s": (None, "not within the hover tolerance"),
+        "liftoff_time_s": (None, "never lifted off"),
+    }
+    for key, (value, phrase) in cases.items():
+        t = TakeoffMetrics(**{**base, key: value})
+        assert not t.clean and phrase in t.problems, (key, t.problems)
 
 
 def test_no_liftoff() -> None:

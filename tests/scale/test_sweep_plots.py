@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from quadsim.cli import main
-from quadsim.sweep_plots import BINS, series, swept_parameters
+from quadsim.sweep_plots import BINS, series, succeeded, swept_parameters
 
 
 def _rows() -> list[dict[str, str]]:
@@ -73,3 +73,10 @@ def test_cli_writes_one_png_per_parameter_and_rejects_typos(
     assert main(["plot-sweep", str(tmp_path), "--metric", "takeoff.slipm"]) == 2
     assert "did you mean 'takeoff.slip_m'" in capsys.readouterr().err
     assert main(["plot-sweep", str(tmp_path / "missing")]) == 2
+
+
+def test_a_take_off_succeeds_only_when_ok_and_clean() -> None:
+    assert succeeded({"status": "ok"})  # no take-off in this scenario
+    assert succeeded({"status": "ok", "metric.takeoff.clean": "True"})
+    assert not succeeded({"status": "ok", "metric.takeoff.clean": "False"})
+    assert not succeeded({"status": "crashed", "metric.takeoff.clean": "True"})
