@@ -38,10 +38,13 @@ Outputs, in ``--out``:
     Success rate overall and per controller, percentiles (5, 50, 95) of every numeric
     metric per controller, and the worst cases with their re-run commands.
 
-Cases run in worker processes (``--workers``); each case is a pure function of its
-scenario, so the table does not depend on the number of workers or the order in which
-they finish. ``--shard i/n`` runs only the cases whose index is ``i`` modulo ``n`` (one
-shard per machine or cluster job), and ``--merge DIR ...`` joins shard folders.
+Cases run in worker processes (``--workers``), or on a Dask cluster (``--scheduler
+tcp://HOST:PORT`` or ``local:N``, :mod:`quadsim.cluster`, ``docs/cluster.md``); only the
+executor differs, and rows are written here as cases finish. Each case is a pure function
+of its scenario, so the table does not depend on the executor, the number of workers or
+the order in which they finish. ``--shard i/n`` runs only the cases whose index is ``i``
+modulo ``n`` (one shard per machine or cluster job), and ``--merge DIR ...`` joins shard
+folders.
 """
 
 from __future__ import annotations
@@ -55,17 +58,19 @@ import math
 import os
 import shlex
 import sys
-from collections.abc import Iterable, Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from collections.abc import Iterable, Iterator, Sequence
+from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
+from contextlib import AbstractContextManager, contextmanager, nullcontext
 from dataclasses import dataclass, field
 from multiprocessing import get_context
 from pathlib import Path
-from typing import Any
+from typing import Any, TextIO
 
 import numpy as np
 from tqdm import tqdm
 
-from quadsim.errors import ConfigError
+from quadsim import cluster
+from quadsim.errors import ConfigError, QuadsimError
 from quadsim.schema import from_mapping, load_yaml, meta
 
 __all__ = [
@@ -342,13 +347,20 @@ def run_sweep(
     workers: int = 1,
     shard: tuple[int, int] = (0, 1),
     progress: bool = True,
+    scheduler: str | None = None,
+    timeout: float = cluster.CONNECT_TIMEOUT,
 ) -> dict[str, Any]:
     """Run (or resume) a sweep; write ``cases.jsonl``, ``results.csv``, ``summary.json``.
 
-    Returns the summary (also written); its ``ran`` and ``reused`` count this call's cases.
+    ``scheduler`` (a Dask address or ``local:N``, :mod:`quadsim.cluster`) runs the cases on
+    a Dask cluster instead of ``workers`` local processes; ``timeout`` (s) bounds the wait
+    for it. Returns the summary (also written); its ``ran`` and ``reused`` count this
+    call's cases.
     """
     from quadsim.scenario import load_scenario
 
+    if scheduler is not None:
+        cluster.check_scheduler(scheduler)
     spec, base_path = load_sweep_spec(spec_path)
     base = str(base_path)
     _, base_document = load_scenario(base, overrides=list(spec.overrides))
@@ -361,26 +373,17 @@ def run_sweep(
                 f"case {case.index} ({', '.join(_assignments(case))}): {exc}"
             ) from None
     out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
     log = out / "cases.jsonl"
     done = _read_rows(log)
-    if log.exists() and not log.read_bytes().endswith(b"\n"):  # torn tail of a killed run
-        log.write_text("".join(json.dumps(r, allow_nan=False) + "\n" for r in done.values()))
     todo = [c for c in cases if c.case_id not in done]
     with (
-        open(log, "a", encoding="utf-8") as fh,
+        _executor(workers, scheduler, timeout, len(todo)) as pool,
+        _open_log(log, done) as fh,
         tqdm(
             total=len(cases), initial=len(cases) - len(todo), unit="run", disable=not progress
         ) as bar,
     ):
-        for row in _execute(base, spec.overrides, todo, workers):
-            if row.get("status") == "interrupted":  # Ctrl-C reached the case: not finished
-                raise KeyboardInterrupt
-            fh.write(json.dumps(row, allow_nan=False) + "\n")
-            fh.flush()
-            os.fsync(fh.fileno())
-            done[row["case_id"]] = row
-            bar.update(1)
+        _record(_execute(pool, _worker_base(base, scheduler), spec.overrides, todo), fh, bar, done)
     wanted = {c.case_id for c in cases}
     rows = sorted((r for r in done.values() if r["case_id"] in wanted), key=lambda r: r["index"])
     summary = _finish(spec, base, rows, out)
@@ -388,23 +391,75 @@ def run_sweep(
     return summary
 
 
+@contextmanager
+def _open_log(log: Path, done: dict[str, dict[str, Any]]) -> Iterator[TextIO]:
+    """``cases.jsonl`` opened to append, its folder made and a torn last line dropped."""
+    log.parent.mkdir(parents=True, exist_ok=True)
+    if log.exists() and not log.read_bytes().endswith(b"\n"):  # torn tail of a killed run
+        log.write_text("".join(json.dumps(r, allow_nan=False) + "\n" for r in done.values()))
+    with open(log, "a", encoding="utf-8") as fh:
+        yield fh
+
+
+def _record(
+    rows: Iterable[dict[str, Any]], fh: TextIO, bar: tqdm, done: dict[str, dict[str, Any]]
+) -> None:
+    """Append each finished row to ``cases.jsonl`` (flushed to disk) as it arrives."""
+    for row in rows:
+        if row.get("status") == "interrupted":  # Ctrl-C reached the case: not finished
+            raise KeyboardInterrupt
+        fh.write(json.dumps(row, allow_nan=False) + "\n")
+        fh.flush()
+        os.fsync(fh.fileno())
+        done[row["case_id"]] = row
+        bar.update(1)
+
+
+def _executor(
+    workers: int, scheduler: str | None, timeout: float, count: int
+) -> AbstractContextManager[Executor | None]:
+    """Where ``count`` cases run: a Dask cluster, a spawn process pool, or ``None`` (here)."""
+    if scheduler is not None and count:
+        return cluster.dask_executor(scheduler, timeout=timeout)
+    if scheduler is not None or workers <= 1 or count <= 1:
+        return nullcontext()
+    return _process_pool(workers)
+
+
+@contextmanager
+def _process_pool(workers: int) -> Iterator[Executor]:
+    pool = ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn"))
+    try:
+        yield pool
+    finally:  # also on Ctrl-C: drop the cases not started, wait for the running ones
+        pool.shutdown(wait=True, cancel_futures=True)
+
+
+def _worker_base(base: str, scheduler: str | None) -> str:
+    """The base as workers open it: a file path made absolute for a cluster's workers, whose
+    working folder is theirs (packaged names are found in each worker's installation)."""
+    return str(Path(base).resolve()) if scheduler is not None and Path(base).exists() else base
+
+
 def _execute(
-    base: str, fixed: Sequence[str], cases: Sequence[Case], workers: int
+    pool: Executor | None, base: str, fixed: Sequence[str], cases: Sequence[Case]
 ) -> Iterable[dict[str, Any]]:
-    if workers <= 1 or len(cases) <= 1:
+    if pool is None:
         for case in cases:
             yield run_case(base, fixed, case)
         return
-    pool = ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn"))
-    try:
-        futures = {pool.submit(run_case, base, tuple(fixed), c): c for c in cases}
-        for future in as_completed(futures):
-            try:
-                yield future.result()
-            except Exception as exc:  # a worker that died (e.g. killed for memory)
-                yield _error_row(futures[future], exc)
-    finally:  # also on Ctrl-C: drop the cases not started, wait for the running ones
-        pool.shutdown(wait=True, cancel_futures=True)
+    futures = {pool.submit(run_case, base, tuple(fixed), c): c for c in cases}
+    for future in as_completed(futures):
+        if future.cancelled():  # dropped by the executor, e.g. a Dask scheduler that went away
+            raise QuadsimError(
+                f"case {futures[future].index} was cancelled by the executor before it finished "
+                "(was the Dask scheduler stopped?); the finished cases are kept in cases.jsonl: "
+                "run the same command again to resume without redoing them"
+            )
+        try:
+            yield future.result()
+        except Exception as exc:  # a worker that died (e.g. killed for memory)
+            yield _error_row(futures[future], exc)
 
 
 def _error_row(case: Case, exc: BaseException) -> dict[str, Any]:
@@ -543,6 +598,20 @@ def add_sweep_command(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--merge", nargs="+", type=Path, metavar="DIR", help="join shard folders into --out"
     )
+    p.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        help="run the cases on a Dask cluster instead of --workers processes: tcp://HOST:PORT "
+        "of a running scheduler, or local:N to start N local worker processes "
+        "(needs quadsim[cluster]; docs/cluster.md)",
+    )
+    p.add_argument(
+        "--scheduler-timeout",
+        type=float,
+        default=cluster.CONNECT_TIMEOUT,
+        metavar="S",
+        help="seconds to wait for the scheduler (default %(default)g)",
+    )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
 
 
@@ -552,6 +621,11 @@ def run_sweep_command(args: argparse.Namespace) -> int:
     out = args.out or Path("runs") / "sweeps" / spec.name
     if args.workers < 1:
         raise ConfigError(f"got {args.workers}, need at least 1", source="--workers")
+    if not args.scheduler_timeout > 0:
+        raise ConfigError(
+            f"got {args.scheduler_timeout}, need a number of seconds > 0",
+            source="--scheduler-timeout",
+        )
     if args.merge:
         summary = merge_shards(args.spec, args.merge, out)
     else:
@@ -562,6 +636,8 @@ def run_sweep_command(args: argparse.Namespace) -> int:
                 workers=args.workers,
                 shard=parse_shard(args.shard),
                 progress=not args.quiet,
+                scheduler=args.scheduler,
+                timeout=args.scheduler_timeout,
             )
         except KeyboardInterrupt:
             print(
