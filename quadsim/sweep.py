@@ -35,8 +35,13 @@ Outputs, in ``--out``:
     The same rows ordered by case index, one column per parameter and metric (the union
     over rows; empty where a row lacks it).
 ``summary.json``
-    Success rate overall and per controller, percentiles (5, 50, 95) of every numeric
-    metric per controller, and the worst cases with their re-run commands.
+    Success rate (status ``ok`` and, for a take-off, a clean one:
+    :func:`quadsim.sweep_plots.succeeded`) overall and per controller, percentiles (5, 50,
+    95) of every numeric metric per controller, and the worst cases with their re-run
+    commands.
+``sweep_<parameter>.png``
+    Success rate and the ``worst.metric`` against each swept parameter, per controller
+    (:mod:`quadsim.sweep_plots`).
 
 Cases run in worker processes (``--workers``), or on a Dask cluster (``--scheduler
 tcp://HOST:PORT`` or ``local:N``, :mod:`quadsim.cluster`, ``docs/cluster.md``); only the
@@ -72,6 +77,7 @@ from tqdm import tqdm
 from quadsim import cluster
 from quadsim.errors import ConfigError, QuadsimError
 from quadsim.schema import from_mapping, load_yaml, meta
+from quadsim.sweep_plots import plot_sweep, read_results, succeeded
 
 __all__ = [
     "Case",
@@ -545,10 +551,12 @@ def _finish(spec: SweepSpec, base: str, rows: list[dict[str, Any]], out: Path) -
                     )
                 )
         ok = sum(r["status"] == "ok" for r in group)
+        good = sum(succeeded(r) for r in group)
         per_controller[name] = {
             "runs": len(group),
             "ok": ok,
-            "success_rate": ok / len(group),
+            "succeeded": good,
+            "success_rate": good / len(group),
             "percentiles": pct,
         }
     key = f"metric.{spec.worst.metric}"
@@ -569,16 +577,17 @@ def _finish(spec: SweepSpec, base: str, rows: list[dict[str, Any]], out: Path) -
         }
         for r in sorted(rows, key=badness)[: spec.worst.count]
     ]
-    ok = sum(r["status"] == "ok" for r in rows)
+    good = sum(succeeded(r) for r in rows)
     statuses = sorted({r["status"] for r in rows})
     summary = {
         "sweep": spec.name,
         "base": base,
         "runs": len(rows),
         "status_counts": {s: sum(r["status"] == s for r in rows) for s in statuses},
-        "success_rate": ok / len(rows) if rows else math.nan,
+        "success_rate": good / len(rows) if rows else math.nan,
         "controllers": per_controller,
         "worst": worst,
+        "figures": [p.name for p in plot_sweep(read_results(out), out, metric=spec.worst.metric)],
     }
     tmp = out / "summary.json.partial"
     tmp.write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
@@ -647,7 +656,7 @@ def run_sweep_command(args: argparse.Namespace) -> int:
             )
             return 130
     print(format_summary(summary, out))
-    return 0 if summary["success_rate"] == 1.0 else 1
+    return 0 if set(summary["status_counts"]) <= {"ok"} else 1
 
 
 def format_summary(summary: dict[str, Any], out: Path) -> str:
@@ -662,5 +671,8 @@ def format_summary(summary: dict[str, Any], out: Path) -> str:
         lines.append(f"  {name or '(base)':<12} success {c['success_rate']:6.1%} of {c['runs']}")
     for w in summary["worst"]:
         lines.append(f"worst #{w['index']} {w['status']}: {w['command']}")
-    lines.append(f"outputs    {out}/ (cases.jsonl, results.csv, summary.json)")
+    figures = ", ".join(summary.get("figures", []))
+    lines.append(
+        f"outputs    {out}/ (cases.jsonl, results.csv, summary.json{', ' * bool(figures)}{figures})"
+    )
     return "\n".join(lines)

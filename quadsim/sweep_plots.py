@@ -77,8 +77,8 @@ def _number(text: str | None) -> float:
 
 def succeeded(row: Mapping[str, str]) -> bool:
     """Status ``ok`` and, where the row has a take-off, a clean one."""
-    clean = row.get("metric.takeoff.clean")
-    return row.get("status") == "ok" and (clean in (None, "") or clean == "True")
+    clean = row.get("metric.takeoff.clean")  # a bool in memory, its text in results.csv
+    return row.get("status") == "ok" and clean in (None, "", True, "True")
 
 
 def swept_parameters(rows: Sequence[Mapping[str, str]]) -> list[str]:
