@@ -1,8 +1,8 @@
 """One command, one table: how far the closed loop is from MuJoCo's own stepping rate.
 
 ``python -m bench [--duration S] [--memory-duration S] [--batch N] [--workers W]
-[--json PATH]`` measures, for the base scenario's compiled model and integrator in this
-process:
+[--vector-batch N] [--vector-duration S] [--json PATH]`` measures, for the base scenario's
+compiled model and integrator in this process:
 
 * ``raw``: ``mj_step`` steps/s with constant controls (hover thrust), in one C call
   (``nstep``) and in a Python loop of single steps;
@@ -12,7 +12,11 @@ process:
 * ``memory``: peak resident memory of a fresh process that runs one ``--memory-duration``
   run (and its growth over the same process before the run);
 * ``batch``: env-steps/s of N worlds in one lockstep loop (:func:`quadsim.batch.run_batch`)
-  and of N runs spread over ``--workers`` processes.
+  and of N runs spread over ``--workers`` processes;
+* ``vectorised``: env-steps/s of ``--vector-batch`` worlds (seeds 0..N-1, ``rbf-adrc``)
+  flown by the vectorised cascade in one :func:`quadsim.vector_batch.run_vectorised` call
+  of ``--vector-duration`` s (setup included), against the issue-6 goal
+  ``0.8 x raw x cores``.
 
 Timings are wall-clock, best of ``--repeat``; they vary with machine load, so compare
 JSON files from the same machine. No test asserts a timing.
@@ -37,6 +41,7 @@ from quadsim.batch import run_batch
 from quadsim.controller_factory import build_scenario_controller
 from quadsim.scenario import Scenario, load_scenario
 from quadsim.simulation import Simulation, scenario_world, vehicle_params
+from quadsim.vector_batch import run_vectorised
 
 __all__ = ["main", "run_benchmarks"]
 
@@ -100,6 +105,8 @@ def run_benchmarks(
     batch: int = 4,
     workers: int = 2,
     repeat: int = 2,
+    vector_batch: int = 256,
+    vector_duration: float = 1.0,
 ) -> dict[str, Any]:
     """All measurements as a JSON-serialisable dict (module docstring)."""
     reference = _scenario(base, duration, "rbf-adrc")
@@ -155,7 +162,30 @@ def run_benchmarks(
         "process_pool_env_steps_per_s": done / pool_wall,
         "goal_env_steps_per_s": 0.8 * raw["nstep_call"] * workers,
     }
+    out["vectorised"] = vectorised(base, vector_batch, vector_duration, raw["nstep_call"])
     return out
+
+
+def vectorised(base: str, worlds: int, duration: float, raw: float) -> dict[str, Any]:
+    """Env-steps/s of ``worlds`` rbf-adrc worlds in one :func:`run_vectorised` call."""
+    scenarios = [_scenario(base, duration, "rbf-adrc", seed) for seed in range(worlds)]
+    t0 = time.perf_counter()
+    results = run_vectorised(scenarios)
+    wall = time.perf_counter() - t0
+    env_steps = sum(
+        r.telemetry.rows * s.physics_steps_per_control
+        for r, s in zip(results, scenarios, strict=True)
+    )
+    cores = os.cpu_count() or 1
+    return {
+        "worlds": worlds,
+        "duration_s": duration,
+        "cores": cores,
+        "env_steps_per_s": env_steps / wall,
+        "goal_env_steps_per_s": 0.8 * raw * cores,
+        "ratio_to_goal": env_steps / wall / (0.8 * raw * cores),
+        "statuses": sorted({str(r.status) for r in results}),
+    }
 
 
 def format_table(r: dict[str, Any]) -> str:
@@ -185,6 +215,12 @@ def format_table(r: dict[str, Any]) -> str:
         f"{b['workers']} processes {b['process_pool_env_steps_per_s']:,.0f} env-steps/s "
         f"(goal {b['goal_env_steps_per_s']:,.0f})",
     ]
+    v = r["vectorised"]
+    lines.append(
+        f"vectorised batch of {v['worlds']} (rbf-adrc, {v['duration_s']:g} s, setup included): "
+        f"{v['env_steps_per_s']:,.0f} env-steps/s, {v['ratio_to_goal']:.2f} x the goal "
+        f"0.8 x raw x {v['cores']} cores = {v['goal_env_steps_per_s']:,.0f}"
+    )
     return "\n".join(lines)
 
 
@@ -197,6 +233,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--batch", type=int, default=4, help="worlds in the batch measurements")
     p.add_argument("--workers", type=int, default=os.cpu_count() or 1)
     p.add_argument("--repeat", type=int, default=2, help="best of this many timings")
+    p.add_argument("--vector-batch", type=int, default=256, help="worlds, vectorised batch")
+    p.add_argument("--vector-duration", type=float, default=1.0, help="s, vectorised batch")
     p.add_argument("--json", type=Path, default=Path("bench/results.json"))
     a = p.parse_args(argv)
     result = run_benchmarks(
@@ -206,6 +244,8 @@ def main(argv: list[str] | None = None) -> int:
         batch=a.batch,
         workers=a.workers,
         repeat=a.repeat,
+        vector_batch=a.vector_batch,
+        vector_duration=a.vector_duration,
     )
     a.json.parent.mkdir(parents=True, exist_ok=True)
     a.json.write_text(json.dumps(result, indent=2) + "\n", encoding="utf-8")

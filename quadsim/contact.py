@@ -12,9 +12,11 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from quadsim.errors import ConfigError
 
-__all__ = ["LiftoffDetector"]
+__all__ = ["LiftoffDetector", "LiftoffDetectors"]
 
 _TIME_EPS = 1e-9
 """s; sample times like ``k * dt`` carry rounding, so a hold of exactly ``hold_time`` may
@@ -75,4 +77,52 @@ class LiftoffDetector:
                 self.recontacts += 1
             self._low_since = None
             self.airborne = False
+        return self.airborne
+
+
+class LiftoffDetectors:
+    """:class:`LiftoffDetector` for N worlds at once: the same rule on arrays of shape (N,).
+
+    World ``i`` of :meth:`update` gives exactly what a :class:`LiftoffDetector` with
+    ``threshold[i]`` and ``hold_time[i]`` fed the same samples gives (the same comparisons
+    and the same subtraction; ``tests/scale/test_vector_batch_parts.py``). The scalar class
+    stays for the single run, where numpy on one world costs more than the rule itself.
+
+    Parameters
+    ----------
+    threshold, hold_time:
+        (N,) N and s, as :class:`LiftoffDetector`'s (validated there).
+
+    Attributes
+    ----------
+    airborne:
+        (N,) bool.
+    liftoff_time:
+        (N,) s, NaN where a world never lifted off.
+    recontacts:
+        (N,) int.
+    """
+
+    def __init__(self, threshold: np.ndarray, hold_time: np.ndarray):
+        self.threshold = np.asarray(threshold, dtype=float)
+        self._hold = np.asarray(hold_time, dtype=float) - _TIME_EPS
+        n = self.threshold.shape[0]
+        self.airborne = np.zeros(n, dtype=bool)
+        self.liftoff_time = np.full(n, np.nan)
+        self.recontacts = np.zeros(n, dtype=np.int64)
+        self._low_since = np.full(n, np.nan)
+
+    def update(self, t: float, contact_force: np.ndarray, active: np.ndarray) -> np.ndarray:
+        """Feed one sample to the ``active`` (N,) bool worlds: time ``t`` (s) and their
+        normal forces (N,) N. Returns :attr:`airborne`."""
+        low = contact_force <= self.threshold
+        started = low & active & np.isnan(self._low_since)
+        self._low_since[started] = t
+        lifts = low & active & ~self.airborne & (t - self._low_since >= self._hold)
+        self.liftoff_time[lifts] = self._low_since[lifts]
+        self.airborne |= lifts
+        high = active & ~low
+        self.recontacts += high & ~np.isnan(self._low_since) & ~np.isnan(self.liftoff_time)
+        self._low_since[high] = np.nan
+        self.airborne &= ~high
         return self.airborne

@@ -8,9 +8,12 @@ so ``--set controller.overrides.ladrc.x.kp=5`` changes one gain.
 from __future__ import annotations
 
 import copy
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from controllers.batch_interface import BatchController, PerWorldControllers
+from controllers.batched_cascade import VECTORISED, build_batched_controller
 from controllers.config import ParameterSet, parameter_set_from_mapping, params_dir
 from controllers.interface import VehicleController
 from controllers.registry import CONTROLLERS, build_controller
@@ -20,6 +23,7 @@ from quadsim.scenario import Scenario
 from quadsim.schema import describe_folder, load_yaml
 
 __all__ = [
+    "build_scenario_batch_controller",
     "build_scenario_controller",
     "load_parameter_set",
     "parameter_set_names",
@@ -100,3 +104,55 @@ def build_scenario_controller(scenario: Scenario) -> VehicleController:
             " with controller.overrides" if spec.overrides else ""
         )
         raise ConfigError(f"cannot build controller '{spec.name}': {exc}", source=source) from None
+
+
+def _controller_key(scenario: Scenario) -> tuple:
+    """What a vectorised controller must share across worlds (thrust limits, on-deck start
+    and seed may differ)."""
+    from quadsim.simulation import vehicle_params
+
+    spec = scenario.controller
+    return (
+        spec.name,
+        spec.parameters,
+        repr(spec.overrides),
+        vehicle_params(scenario),
+        scenario.control_dt,
+    )
+
+
+def build_scenario_batch_controller(scenarios: Sequence[Scenario]) -> BatchController:
+    """One controller for the worlds of ``scenarios``: world ``i`` flies as
+    :func:`build_scenario_controller` ``(scenarios[i])`` would.
+
+    The vectorised :class:`controllers.batched_cascade.BatchedCascade` when every scenario
+    names the same vectorised controller, parameter set, overrides, nominal vehicle and
+    control period; otherwise (mixed controllers, ``pid``, a configuration without a
+    vectorised form) :class:`controllers.batch_interface.PerWorldControllers` over the
+    scenarios' own controllers.
+    """
+    from quadsim.simulation import thrust_limits, vehicle_params
+
+    scalar = [build_scenario_controller(s) for s in scenarios]  # validates every scenario
+    first = scenarios[0]
+    if first.controller.name in VECTORISED and all(
+        _controller_key(s) == _controller_key(first) for s in scenarios
+    ):
+        limits = [thrust_limits(s) for s in scenarios]
+        try:
+            return build_batched_controller(
+                first.controller.name,
+                n_worlds=len(scenarios),
+                params=vehicle_params(first),
+                parameter_set=load_parameter_set(
+                    first.controller.parameters, first.controller.overrides
+                ),
+                dt=first.control_dt,
+                thrust_min=[lo for lo, _ in limits],
+                thrust_max=[hi for _, hi in limits],
+                rngs=[seeding.stream(s.seed, seeding.CONTROLLER) for s in scenarios],
+                on_ground=[s.initial.on_deck for s in scenarios],
+            )
+        except ValueError:  # no vectorised form for this configuration
+            pass
+    return PerWorldControllers(scalar)

@@ -13,7 +13,9 @@ Conventions (see also ``controllers/interface.py``):
 * Quaternions: MuJoCo stores (w, x, y, z); SciPy and rerun use (x, y, z, w). Every function
   here takes and returns wxyz unless its name says otherwise.
 
-All functions accept a single value or a stack of them (leading dimensions broadcast).
+All functions accept a single value or a stack of them (leading dimensions broadcast), except
+:func:`quat_to_euler_rates_scalar`, the single run's scalar fast path (the batched run,
+``quadsim.vector_batch``, uses the array functions on (N, ...) stacks).
 """
 
 from __future__ import annotations
@@ -59,12 +61,17 @@ def quat_to_matrix(q_wxyz: ArrayLike) -> np.ndarray:
     q = np.asarray(q_wxyz, dtype=float)
     q = q / np.linalg.norm(q, axis=-1, keepdims=True)
     w, x, y, z = np.moveaxis(q, -1, 0)
-    rows = [
-        [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-        [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-        [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
-    ]
-    return np.stack([np.stack(r, axis=-1) for r in rows], axis=-2)
+    R = np.empty((*q.shape[:-1], 3, 3))
+    R[..., 0, 0] = 1 - 2 * (y * y + z * z)
+    R[..., 0, 1] = 2 * (x * y - w * z)
+    R[..., 0, 2] = 2 * (x * z + w * y)
+    R[..., 1, 0] = 2 * (x * y + w * z)
+    R[..., 1, 1] = 1 - 2 * (x * x + z * z)
+    R[..., 1, 2] = 2 * (y * z - w * x)
+    R[..., 2, 0] = 2 * (x * z - w * y)
+    R[..., 2, 1] = 2 * (y * z + w * x)
+    R[..., 2, 2] = 1 - 2 * (x * x + y * y)
+    return R
 
 
 def euler_zyx_to_matrix(roll: ArrayLike, pitch: ArrayLike, yaw: ArrayLike) -> np.ndarray:

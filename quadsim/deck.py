@@ -17,6 +17,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from quadsim.errors import ConfigError
 
@@ -140,15 +141,21 @@ class DeckMotion:
         self._rate_amp = self._amp * self._omega
         self._accel_amp = self._rate_amp * self._omega
 
-    def derivatives(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Pose, rates and accelerations at time ``t`` (s), each (3,), in one evaluation."""
-        arg = self._omega * t + self._phase
+    def derivatives(self, t: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Pose, rates and accelerations at time ``t`` (s), in one evaluation.
+
+        ``t`` is a float or an array of times, shape (T,); each result is (3,) or (T, 3)
+        (heave m, roll rad, pitch rad and their first and second time derivatives). Every
+        time gives the same bits as a call with that time alone: the terms of a coordinate
+        are summed along the last axis in both cases.
+        """
+        arg = self._omega * np.asarray(t, dtype=float)[..., None, None] + self._phase
         sin, cos = np.sin(arg), np.cos(arg)
         total = np.add.reduce  # np.sum without its Python wrapper: the same reduction
         return (
-            self._static + total(self._amp * sin, axis=1),
-            total(self._rate_amp * cos, axis=1),
-            -total(self._accel_amp * sin, axis=1),
+            self._static + total(self._amp * sin, axis=-1),
+            total(self._rate_amp * cos, axis=-1),
+            -total(self._accel_amp * sin, axis=-1),
         )
 
     def state(self, t: float) -> tuple[np.ndarray, np.ndarray]:

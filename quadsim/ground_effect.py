@@ -43,24 +43,61 @@ from numpy.typing import ArrayLike
 from quadsim.scenario import GroundEffectSpec
 from quadsim.world import World
 
-__all__ = ["GroundEffect", "GroundEffectSpec", "thrust_factor"]
+__all__ = [
+    "RAY_MARGIN",
+    "GroundEffect",
+    "GroundEffectSpec",
+    "extra_thrust_wrench",
+    "thrust_factor",
+]
 
-_RAY_MARGIN = 1e-3
+RAY_MARGIN = 1e-3
 """m, slack on the out-of-reach test for the round-off of the rays and the bound."""
 
 
 def thrust_factor(
-    height: ArrayLike, rotor_radius: float, *, max_factor: float = 1.5, max_height: float = 0.5
+    height: ArrayLike,
+    rotor_radius: ArrayLike,
+    *,
+    max_factor: ArrayLike = 1.5,
+    max_height: ArrayLike = 0.5,
 ) -> np.ndarray:
     """``T_ge / T`` of Eq. (1) at rotor heights ``height`` (m, any shape; inf = no surface).
 
-    Clipped to ``max_factor`` near the surface and exactly 1 above ``max_height``.
+    Clipped to ``max_factor`` near the surface and exactly 1 above ``max_height``. The
+    radius (m), clip and cut-off (m) broadcast against ``height`` (e.g. (N, 1) per world).
     """
     z = np.asarray(height, dtype=float)
     ratio = np.divide(rotor_radius, 4.0 * z, out=np.full(z.shape, np.inf), where=z > 0.0)
     denom = 1.0 - ratio**2
     factor = np.where(denom > 1.0 / max_factor, 1.0 / np.where(denom > 0.0, denom, 1.0), max_factor)
     return np.where(z > max_height, 1.0, factor)
+
+
+def extra_thrust_wrench(
+    factors: np.ndarray, thrusts: np.ndarray, axis: np.ndarray, arms: np.ndarray
+) -> np.ndarray:
+    """The extra thrust ``T_i (f_i - 1)`` of four rotors as a world-frame wrench, (..., 6).
+
+    The array form of :meth:`GroundEffect.wrench` after its rays, with the same operations
+    in the same order (rotors summed one after the other).
+
+    Parameters
+    ----------
+    factors, thrusts:
+        (..., 4) ``T_ge / T`` and the thrust out of ground effect (N) of each rotor.
+    axis:
+        (..., 3) body z axis, world frame.
+    arms:
+        (..., 4, 3) m, rotor site minus COM, world frame.
+    """
+    extra = thrusts * (factors - 1.0)
+    force = extra[..., None] * axis[..., None, :]
+    per_rotor = np.concatenate([force, np.cross(arms, force)], axis=-1)
+    out = per_rotor[..., 0, :]
+    for i in range(1, per_rotor.shape[-2]):
+        out = out + per_rotor[..., i, :]
+    return out
 
 
 def _thrust_factor_scalar(
@@ -99,7 +136,7 @@ class GroundEffect:
         self._geomid = np.zeros(1, dtype=np.int32)
         self._qpos_z = world.vehicle_qpos_adr + 2
         reach = float(np.max(np.linalg.norm(model.site_pos[self._sites], axis=1)))
-        self._clear_height = reach + spec.max_height + _RAY_MARGIN
+        self._clear_height = reach + spec.max_height + RAY_MARGIN
         """m: the COM this far above :meth:`World.obstacle_top` puts every rotor out of reach."""
 
     def out_of_reach(self, world: World) -> bool:

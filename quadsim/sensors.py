@@ -30,11 +30,16 @@ class Sensors:
         )
         self.enabled = bool(np.any(self._std > 0))
 
+    def draw(self, rows: int) -> np.ndarray:
+        """(rows, 15) noise: ``rows`` consecutive samples of (position, velocity, Euler
+        angles, Euler rates, body rates), the numbers ``rows`` calls of :meth:`measure` use."""
+        return self._rng.standard_normal((rows, 15)) * self._std
+
     def measure(self, truth: Measurement) -> Measurement:
         """The measurement the controller sees for the true state ``truth``."""
         if not self.enabled:
             return truth
-        n = self._rng.standard_normal(15) * self._std
+        n = self.draw(1)[0]
         euler = truth.euler + n[6:9]
         euler[2] = wrap_angle(euler[2])
         return Measurement(

@@ -41,6 +41,8 @@ from quadsim.telemetry import Telemetry
 from quadsim.world import ActuatorConfig, DeckGeometry, PhysicsConfig, World, build_world
 
 __all__ = [
+    "BELOW_FLOOR",
+    "HEALTH_CHECK_EVERY",
     "RunResult",
     "RunStatus",
     "Simulation",
@@ -51,10 +53,10 @@ __all__ = [
     "vehicle_params",
 ]
 
-_BELOW_FLOOR = -0.1
+BELOW_FLOOR = -0.1
 """m: a COM this far below the floor plane (z = 0) has gone through it (a crash)."""
 
-_HEALTH_CHECK_EVERY = 10
+HEALTH_CHECK_EVERY = 10
 """Controller periods between envelope and warning checks (finite-state checks run every step)."""
 
 
@@ -166,10 +168,19 @@ class Simulation:
         :func:`quadsim.controller_factory.build_scenario_controller`.
     controller_name:
         Recorded in the run metadata.
+    world:
+        A fresh world of this scenario (``World(scenario_world(scenario).model)``), to share
+        one compiled model between runs of the same vehicle, deck geometry and physics
+        (:mod:`quadsim.vector_batch`); default: compiled here.
     """
 
     def __init__(
-        self, scenario: Scenario, controller: VehicleController, *, controller_name: str = ""
+        self,
+        scenario: Scenario,
+        controller: VehicleController,
+        *,
+        controller_name: str = "",
+        world: World | None = None,
     ):
         if not math.isclose(controller.dt, scenario.control_dt, rel_tol=1e-9):
             raise ValueError(
@@ -180,7 +191,7 @@ class Simulation:
         self.controller = controller
         self.controller_name = controller_name or type(controller).__name__
         self.params = true_vehicle_params(scenario)
-        self.world: World = scenario_world(scenario)
+        self.world: World = scenario_world(scenario) if world is None else world
         seed = scenario.seed
         self.deck_motion = build_deck_motion(scenario.deck, seeding.stream(seed, seeding.DECK))
         self.sensors = Sensors(scenario.sensors, seeding.stream(seed, seeding.SENSORS))
@@ -198,13 +209,16 @@ class Simulation:
         self.detector = LiftoffDetector(
             threshold=scenario.liftoff.threshold, hold_time=scenario.liftoff.hold_time
         )
-        self._origin = np.zeros(3)
+        self.origin = np.zeros(3)
+        """(3,) m, world point the scenario's reference is relative to (set by
+        :meth:`initialise`)."""
         self.airborne = False
         ge = scenario.vehicle.ground_effect
         self.ground_effect = GroundEffect(self.world, ge) if ge.enabled else None
         self._deck_cache: tuple[float, tuple[np.ndarray, np.ndarray, np.ndarray]] | None = None
         self._wrench_cache: tuple[float, np.ndarray] | None = None
-        self._deck_force = 0.0
+        self.deck_force = 0.0
+        """N, deck contact normal force of the most recent physics step."""
 
     def initialise(self) -> None:
         """Initial deck and vehicle pose; fixes the reference origin."""
@@ -219,14 +233,14 @@ class Simulation:
             )
         relative = s.reference.relative_to
         if relative == "start":
-            self._origin = world.measure().position.copy()
+            self.origin = world.measure().position.copy()
         elif relative == "deck":
-            self._origin = world.deck_surface_pose()[0].copy()
+            self.origin = world.deck_surface_pose()[0].copy()
         else:
-            self._origin = np.zeros(3)
+            self.origin = np.zeros(3)
         self.detector.reset()
         self.airborne = False
-        self._deck_force = world.deck_contact_force()
+        self.deck_force = world.deck_contact_force()
         self._deck_cache = self._wrench_cache = None
         self.fault_state = FaultState(thrust_limits=thrust_limits(s))
 
@@ -235,7 +249,7 @@ class Simulation:
         r = self.scenario.reference
         axes = (r.x, r.y, r.z)
         return Reference(
-            position=self._origin + np.array([channel_value(p, t) for p in axes]),
+            position=self.origin + np.array([channel_value(p, t) for p in axes]),
             yaw=channel_value(r.yaw, t),
             velocity=np.array([channel_rate(p, t) for p in axes]),
             yaw_rate=channel_rate(r.yaw, t),
@@ -348,8 +362,8 @@ class Simulation:
                 wrench = wrench + ground_effect.wrench(world, world.rotor_forces())
             world.set_external_wrench(wrench[:3], wrench[3:])
             world.step(1)
-            self._deck_force = world.deck_contact_force()
-            self.airborne = self.detector.update(ts + h, self._deck_force)
+            self.deck_force = world.deck_contact_force()
+            self.airborne = self.detector.update(ts + h, self.deck_force)
         return self.health(k, t + s.control_dt, self.airborne)
 
     def _deck_state(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -396,7 +410,7 @@ class Simulation:
         cols["disturbance_force"][k] = wrench[:3]
         cols["disturbance_torque"][k] = wrench[3:]
         cols["deck_pose"][k] = self._deck_state(t)[0]
-        cols["deck_contact_force"][k] = self._deck_force  # from the most recent step
+        cols["deck_contact_force"][k] = self.deck_force  # from the most recent step
         cols["airborne"][k] = airborne
         cols["internals"][k] = self.controller.internals()
 
@@ -405,7 +419,7 @@ class Simulation:
         data = self.world.data
         if not (np.isfinite(data.qpos).all() and np.isfinite(data.qvel).all()):
             return RunStatus.DIVERGED, f"the state became non-finite at t = {t:.3f} s"
-        if k % _HEALTH_CHECK_EVERY:
+        if k % HEALTH_CHECK_EVERY:
             return None
         env = self.scenario.envelope
         state = self.world.measure()
@@ -427,7 +441,7 @@ class Simulation:
             return RunStatus.DIVERGED, f"MuJoCo raised warnings by t = {t:.3f} s: {text}"
         if airborne and self.world.floor_contact_force() > 0.0:
             return RunStatus.CRASHED, f"struck the floor at t = {t:.3f} s after lift-off"
-        if state.position[2] < _BELOW_FLOOR:
+        if state.position[2] < BELOW_FLOOR:
             return RunStatus.CRASHED, (
                 f"went through the floor at t = {t:.3f} s (COM at z = {state.position[2]:.2f} m)"
             )

@@ -13,7 +13,9 @@ Protocol (duck-typed)::
         # once, before the run; returns a bound copy (the entry itself is not changed)
     bound.wrench(t) -> (6,) array
         # [Fx, Fy, Fz, Tx, Ty, Tz], N and N m, world frame; a pure function of t, called
-        # on the physics grid in increasing t and again at controller steps
+        # on the physics grid in increasing t and again at controller steps. Built-in
+        # entries also take an array of times (T,) and return (T, 6), which
+        # quadsim.vector_batch needs.
 
 Random entries draw their whole noise table from ``rng`` in ``bind`` (stream
 ``quadsim.seeding.disturbance_stream(i)`` for the i-th entry). Entries given as channel
@@ -38,6 +40,7 @@ from __future__ import annotations
 from collections.abc import Iterable
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from quadsim.disturbances.base import CHANNELS, acceleration_to_wrench
 from quadsim.disturbances.deterministic import (
@@ -76,9 +79,13 @@ DISTURBANCES: dict[str, type] = {
 """Disturbance types by the name used as ``type:`` in scenario files."""
 
 
-def total_wrench(disturbances: Iterable, t: float) -> np.ndarray:
-    """Sum of the wrenches of (bound) ``disturbances`` at time ``t``, shape (6,)."""
-    out = np.zeros(6)
+def total_wrench(disturbances: Iterable, t: ArrayLike) -> np.ndarray:
+    """Sum of the wrenches of (bound) ``disturbances`` at time ``t`` (s), shape (6,).
+
+    ``t`` may be an array of times, shape (T,), for entries whose ``wrench`` accepts one
+    (every built-in type does); the result is then (T, 6).
+    """
+    out = np.zeros((*np.shape(t), 6))
     if disturbances == ():
         return out
     for d in disturbances:

@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 from typing import Literal, Self
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from quadsim.errors import ConfigError
 from quadsim.schema import meta
@@ -112,17 +113,18 @@ class SampledTable:
         """Time of the last sample, s."""
         return self.t0 + (self.values.shape[0] - 1) * self.step
 
-    def at(self, t: float) -> np.ndarray:
-        """The signal at ``t`` (s), shape (k,); exact on the grid ``t0 + i step``."""
-        x = (t - self.t0) / self.step
+    def at(self, t: ArrayLike) -> np.ndarray:
+        """The signal at ``t`` (s; a float or an array of times, shape (T,)), shape (k,) or
+        (T, k); exact on the grid ``t0 + i step``."""
+        x = (np.asarray(t, dtype=float) - self.t0) / self.step
         last = self.values.shape[0] - 1
-        if x < -1e-6 or x > last + 1e-6:
+        if np.any(x < -1e-6) or np.any(x > last + 1e-6):
             raise ValueError(
-                f"t = {t:.6g} s is outside the precomputed table [{self.t0:.6g}, "
-                f"{self.t_end:.6g}] s; bind() with the run's duration"
+                f"t = {np.min(t):.6g}..{np.max(t):.6g} s is outside the precomputed table "
+                f"[{self.t0:.6g}, {self.t_end:.6g}] s; bind() with the run's duration"
             )
-        i = min(max(math.floor(x), 0), last - 1)
-        frac = min(max(x - i, 0.0), 1.0)
+        i = np.clip(np.floor(x), 0, last - 1).astype(np.intp)
+        frac = np.clip(x - i, 0.0, 1.0)[..., None]
         return self.values[i] * (1.0 - frac) + self.values[i + 1] * frac
 
 
@@ -155,16 +157,25 @@ class _Window:
         """Length of the fade-in and fade-out ramps, s."""
         return self.onset
 
-    def envelope(self, t: float) -> float:
-        """0 outside the window, 1 inside, raised-cosine ramps of length :meth:`_ramp`."""
+    def envelope(self, t: ArrayLike) -> np.ndarray:
+        """0 outside the window, 1 inside, raised-cosine ramps of length :meth:`_ramp`.
+
+        ``t`` in s, a float or an array of times; the result has its shape (0-d for a
+        float, which tests false when 0).
+        """
+        t = np.asarray(t, dtype=float)
         end = math.inf if self.end is None else self.end
-        if t < self.start or t >= end:
-            return 0.0
+        inside = (self.start <= t) & (t < end)
         ramp = self._ramp()
         if ramp <= 0.0:
-            return 1.0
-        s = min((t - self.start) / ramp, (end - t) / ramp, 1.0)
-        return 0.5 - 0.5 * math.cos(math.pi * s)
+            return inside * 1.0
+        s = np.minimum(np.minimum((t - self.start) / ramp, (end - t) / ramp), 1.0)
+        return np.where(inside, 0.5 - 0.5 * np.cos(np.pi * s), 0.0)
+
+    def _inside_times(self, t: ArrayLike, envelope: np.ndarray) -> np.ndarray:
+        """``t`` with the times where ``envelope`` is 0 moved to ``start`` (inside the
+        window's noise table), for tables that only cover the window."""
+        return np.where(envelope != 0.0, t, self.start)
 
     def bind(
         self,

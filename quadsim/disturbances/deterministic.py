@@ -6,11 +6,11 @@ envelope (``quadsim.disturbances.base._Window``).
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from typing import Literal
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from quadsim.disturbances.base import CHANNELS, Channel, _Window, acceleration_to_wrench
 from quadsim.schema import meta
@@ -49,10 +49,13 @@ class ConstantWrench(_Window):
             out += acceleration_to_wrench(np.array(self.acceleration), self.binding)
         return out
 
-    def wrench(self, t: float) -> np.ndarray:
-        """[Fx, Fy, Fz, Tx, Ty, Tz] at ``t`` (s), world frame, N and N m."""
+    def wrench(self, t: ArrayLike) -> np.ndarray:
+        """[Fx, Fy, Fz, Tx, Ty, Tz] at ``t`` (s; a float or (T,) times), world frame, N and
+        N m; shape (6,) or (T, 6)."""
         e = self.envelope(t)
-        return e * self.peak_wrench() if e else np.zeros(6)
+        if not np.any(e):
+            return np.zeros((*e.shape, 6))
+        return e[..., None] * self.peak_wrench()
 
 
 @dataclass(frozen=True)
@@ -92,10 +95,11 @@ class OneMinusCosGust(ConstantWrench):
         return self.length
 
 
-def paper_gust_acceleration(t: float) -> np.ndarray:
+def paper_gust_acceleration(t: ArrayLike) -> np.ndarray:
     """Qiao et al. 2022, Eq. (38): channel accelerations of the "strong wind" gust at ``t``.
 
-    Returns (6,) in the order (x, y, z, roll, pitch, yaw): m/s^2 then rad/s^2::
+    Returns (6,), or (T, 6) for (T,) times, in the order (x, y, z, roll, pitch, yaw): m/s^2
+    then rad/s^2::
 
         x:     10 sin(0.1013 t - 3.0403) + 7 sin(0.5 t + pi/2)
         y:      8 sin(0.5 t - 1) + 6 cos(0.8 t)
@@ -108,15 +112,17 @@ def paper_gust_acceleration(t: float) -> np.ndarray:
     "+ 6 cos") and drops every minus sign, so the two signs missing in the printed
     "0.1013 t 3.0403" and "0.5 t 1" are read as minus signs (READING.md section 4).
     """
-    return np.array(
+    t = np.asarray(t, dtype=float)
+    return np.stack(
         [
-            10.0 * math.sin(0.1013 * t - 3.0403) + 7.0 * math.sin(0.5 * t + math.pi / 2.0),
-            8.0 * math.sin(0.5 * t - 1.0) + 6.0 * math.cos(0.8 * t),
-            8.0 * math.cos(0.6 * t),
-            9.0 * math.sin(0.5 * t),
-            5.0 * math.cos(0.6 * t),
-            8.0 * math.sin(0.6 * t),
-        ]
+            10.0 * np.sin(0.1013 * t - 3.0403) + 7.0 * np.sin(0.5 * t + np.pi / 2.0),
+            8.0 * np.sin(0.5 * t - 1.0) + 6.0 * np.cos(0.8 * t),
+            8.0 * np.cos(0.6 * t),
+            9.0 * np.sin(0.5 * t),
+            5.0 * np.cos(0.6 * t),
+            8.0 * np.sin(0.6 * t),
+        ],
+        axis=-1,
     )
 
 
@@ -145,12 +151,14 @@ class PaperGust(_Window):
                 f"got {list(self.channels)}"
             )
 
-    def wrench(self, t: float) -> np.ndarray:
-        """[Fx, Fy, Fz, Tx, Ty, Tz] at ``t`` (s), world frame, N and N m."""
+    def wrench(self, t: ArrayLike) -> np.ndarray:
+        """[Fx, Fy, Fz, Tx, Ty, Tz] at ``t`` (s; a float or (T,) times), world frame, N and
+        N m; shape (6,) or (T, 6)."""
         e = self.envelope(t)
-        if not e:
-            return np.zeros(6)
+        if not np.any(e):
+            return np.zeros((*e.shape, 6))
+        t = np.asarray(t, dtype=float)
         tau = t if self.clock == "absolute" else t - self.start
         mask = np.array([c in self.channels for c in CHANNELS], dtype=float)
-        accel = e * self.gain * mask * paper_gust_acceleration(tau)
+        accel = (e * self.gain)[..., None] * mask * paper_gust_acceleration(tau)
         return acceleration_to_wrench(accel, self.binding)

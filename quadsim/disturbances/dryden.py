@@ -34,6 +34,7 @@ from dataclasses import dataclass, field
 from typing import Literal
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from quadsim.disturbances.base import SampledTable, _Window
 from quadsim.schema import meta
@@ -245,18 +246,21 @@ class DrydenTurbulence(_Window):
         )
         object.__setattr__(self, "_table", SampledTable(t0, step, uvw @ self.directions()))
 
-    def gust_velocity(self, t: float) -> np.ndarray:
-        """World-frame gust velocity (3,) at ``t``, m/s (before the window's envelope)."""
+    def gust_velocity(self, t: ArrayLike) -> np.ndarray:
+        """World-frame gust velocity (3,) (or (T, 3) for (T,) times) at ``t``, m/s (before
+        the window's envelope)."""
         if self._table is None:
             _ = self.binding  # raises the "call bind()" error when unbound
-            raise ValueError(f"t = {t:g} s is beyond the run duration given to bind()")
+            raise ValueError(f"t = {np.max(t):g} s is beyond the run duration given to bind()")
         return self._table.at(t)
 
-    def wrench(self, t: float) -> np.ndarray:
-        """[Fx, Fy, Fz, 0, 0, 0] at ``t`` (s), world frame, N."""
+    def wrench(self, t: ArrayLike) -> np.ndarray:
+        """[Fx, Fy, Fz, 0, 0, 0] at ``t`` (s; a float or (T,) times), world frame, N; shape
+        (6,) or (T, 6)."""
         e = self.envelope(t)
-        if not e:
-            return np.zeros(6)
-        out = np.zeros(6)
-        out[:3] = e * self.drag_coefficient * self.gust_velocity(t)
+        out = np.zeros((*e.shape, 6))
+        if not np.any(e):
+            return out
+        gust = self.gust_velocity(self._inside_times(t, e))
+        out[..., :3] = (e * self.drag_coefficient)[..., None] * gust
         return out

@@ -6,6 +6,7 @@ from dataclasses import dataclass, field
 from typing import Literal
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from quadsim.disturbances.base import SampledTable, _Window
 from quadsim.errors import ConfigError
@@ -101,12 +102,13 @@ class WhiteNoise(_Window):
             scale = scale * b.channel_scale
         object.__setattr__(self, "_table", SampledTable(t0, b.timestep, unit * scale))
 
-    def wrench(self, t: float) -> np.ndarray:
-        """[Fx, Fy, Fz, Tx, Ty, Tz] at ``t`` (s), world frame, N and N m."""
+    def wrench(self, t: ArrayLike) -> np.ndarray:
+        """[Fx, Fy, Fz, Tx, Ty, Tz] at ``t`` (s; a float or (T,) times), world frame, N and
+        N m; shape (6,) or (T, 6)."""
         e = self.envelope(t)
-        if not e:
-            return np.zeros(6)
+        if not np.any(e):
+            return np.zeros((*e.shape, 6))
         if self._table is None:
             _ = self.binding  # raises the "call bind()" error when unbound
-            raise ValueError(f"t = {t:g} s is beyond the run duration given to bind()")
-        return e * self._table.at(t)
+            raise ValueError(f"t = {np.max(t):g} s is beyond the run duration given to bind()")
+        return e[..., None] * self._table.at(self._inside_times(t, e))

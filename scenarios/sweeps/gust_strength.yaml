@@ -8,7 +8,8 @@ description: >
   0 to 20 N (the vehicle weighs 19.6 N), for LADRC, RBF-ADRC and PID, seeds 0-2.
 base: tilted_deck
 overrides:
-  - duration=6                    # s: lift-off at ~1 s, gust 0.8-1.8 s, then settle
+  - duration=4.5                  # s: lift-off ~1 s, gust 0.8-1.8 s, climb settles at 3.5 s;
+                                  # as the take-off test: the steady wind from 4 s stays out
   - sensors.position_std=0.002    # m, so seeds differ
   - sensors.attitude_std_deg=0.1
 controllers: [ladrc, rbf-adrc, pid]

@@ -24,6 +24,10 @@ def test_bench_writes_its_json(tmp_path, capsys):
                 "1",
                 "--repeat",
                 "1",
+                "--vector-batch",
+                "3",
+                "--vector-duration",
+                "0.05",
                 "--json",
                 str(path),
             ]
@@ -42,4 +46,7 @@ def test_bench_writes_its_json(tmp_path, capsys):
         )
     assert r["memory"]["peak_rss_mib"] > 0
     assert r["batch"]["worlds"] == 2 and r["batch"]["lockstep_env_steps_per_s"] > 0
+    v = r["vectorised"]
+    assert v["worlds"] == 3 and v["statuses"] == ["ok"] and v["env_steps_per_s"] > 0
+    assert math.isclose(v["ratio_to_goal"], v["env_steps_per_s"] / v["goal_env_steps_per_s"])
     assert "ratio/raw" in capsys.readouterr().out
