@@ -6,19 +6,26 @@
 # Designed with the bandwidth rule (controllers.tuning: Kp = wc^2, Kd = 2 wc, b0 = 1 since
 # the cascade maps u to force / torque with the nominal m and p):
 #   position z wc = 2 rad/s, wo = 10 rad/s (5 wc);
-#   position x/y wc = 1.8 rad/s, wo = 12 rad/s (6.7 wc): slow enough that the attitude loop
-#     (wc = 10, but only ~6 rad/s^2 of authority) never lets a saturated horizontal loop
+#   position x/y wc = 1.8 rad/s, wo = 15 rad/s (8.3 wc): slow enough that the attitude loop
+#     (wc = 10.5, but only ~6 rad/s^2 of authority) never lets a saturated horizontal loop
 #     limit-cycle (wc = 3 did, after a crosswind gust at lift-off: tilted_deck), with an
 #     observer fast enough that the gust estimate decays soon after offshore_deck's gust
-#     (wc 2 / wo 10 levelled 1.51-1.61 s after lift-off on 5 of 10 seeds, limit 1.5 s; at
-#     wc 2, wo >= 11 broke tilted_deck's level check; wc 1.8 passes it for wo 11.5-12.5);
-#   roll/pitch wc = 10 rad/s, wo = 60 rad/s (6 wc);
+#     (the x/y observers start from zero at take-over, inside the gust; wc 2 / wo 10
+#     levelled 1.51-1.61 s after lift-off on 5 of 10 seeds, limit 1.5 s);
+#   roll/pitch wc = 10.5 rad/s, wo = 63 rad/s (6 wc).
+#   Deck take-offs (tests/repro/test_repro_deck_takeoffs.py, spool_threshold 0.005 m below)
+#   pin x/y wo and roll/pitch wc between two failures, measured on seeds 0-9: offshore_deck
+#   seed 4 levels late (the y observer lags the gust) at wc 10 / wo 14 (1.54 s); tilted_deck's
+#   y recovery over-brakes (roll > 2 deg near 2.9 s) at wc 11 / wo 15 (2 seeds), wc 12 /
+#   wo 12 (all 10, spool_threshold 0.01) and, on seeds 10-19, wc 10.5 / wo 16 (3 seeds).
+#   Worst level times with this set, seeds 0-9 / 10-19: offshore 1.497 / 1.412 s, tilted
+#   1.168 / 1.362 s (limit 1.5 s);
 #   yaw wc = 1 rad/s, wo = 8 rad/s: the yaw authority allows no more.
 # TD (Eq. 13) on yaw only. On position the TD is off and the channels take the reference's
 # exact velocity and acceleration as feed-forward (quadsim.reference pieces are smooth;
 # a TD lags a moving reference and then overshoots it: 10 cm on the 2 m take-off, measured).
 # Turn it on (td: true) for step references. On roll and pitch the TD is off (targets from
-# the position loop are already smooth and a TD in the inner loop would only add lag). dt = 1 ms: wo dt <= 0.06, accurate for both LESO forms.
+# the position loop are already smooth and a TD in the inner loop would only add lag). dt = 1 ms: wo dt <= 0.063, accurate for both LESO forms.
 #
 # Units: position channels y in m, u in m/s^2; attitude channels y in rad, u in rad/s^2.
 name: tuned
@@ -45,7 +52,7 @@ ladrc:
     r: 1.0  # m/s^2, TD acceleration bound
     h0: 0.2  # s, TD filter factor (as Table 2)
     b0: 1.0  # u is an acceleration
-    omega_o: 12.0  # rad/s = 6.7 wc
+    omega_o: 15.0  # rad/s = 8.3 wc
     td: false  # smooth scenario references: velocity/acceleration feed-forward instead
     observer: zoh
   y:
@@ -54,7 +61,7 @@ ladrc:
     r: 1.0  # m/s^2
     h0: 0.2  # s, TD filter factor (as Table 2)
     b0: 1.0  # u is an acceleration
-    omega_o: 12.0  # rad/s = 6.7 wc
+    omega_o: 15.0  # rad/s = 8.3 wc
     td: false  # smooth scenario references: velocity/acceleration feed-forward instead
     observer: zoh
   z:
@@ -67,21 +74,21 @@ ladrc:
     td: false  # smooth scenario references: velocity/acceleration feed-forward instead
     observer: zoh
   roll:
-    kp: 100.0  # 1/s^2, wc = 10 rad/s
-    kd: 20.0  # 1/s
+    kp: 110.25  # 1/s^2, wc = 10.5 rad/s
+    kd: 21.0  # 1/s
     r: 0.0  # TD off
     h0: 0.0  # TD off
     b0: 1.0  # u is an angular acceleration
-    omega_o: 60.0  # rad/s = 6 wc
+    omega_o: 63.0  # rad/s = 6 wc
     td: false
     observer: zoh
   pitch:
-    kp: 100.0  # 1/s^2, wc = 10 rad/s
-    kd: 20.0  # 1/s
+    kp: 110.25  # 1/s^2, wc = 10.5 rad/s
+    kd: 21.0  # 1/s
     r: 0.0  # TD off
     h0: 0.0  # TD off
     b0: 1.0
-    omega_o: 60.0  # rad/s
+    omega_o: 63.0  # rad/s
     td: false
     observer: zoh
   yaw:
@@ -109,8 +116,8 @@ adaptation:
   x: {gamma_p: 0.5, gamma_d: 0.5, sigma_p: 1.0, sigma_d: 1.0, kp_min: 3.24, kp_max: 4.86, kd_min: 3.6, kd_max: 5.4, e_deadzone: 0.005, e_scale: 0.2}  # m
   y: {gamma_p: 0.5, gamma_d: 0.5, sigma_p: 1.0, sigma_d: 1.0, kp_min: 3.24, kp_max: 4.86, kd_min: 3.6, kd_max: 5.4, e_deadzone: 0.005, e_scale: 0.2}  # m
   z: {gamma_p: 0.5, gamma_d: 0.5, sigma_p: 1.0, sigma_d: 1.0, kp_min: 4.0, kp_max: 6.0, kd_min: 4.0, kd_max: 6.0, e_deadzone: 0.005, e_scale: 0.2}  # m
-  roll: {gamma_p: 0.5, gamma_d: 0.5, sigma_p: 1.0, sigma_d: 1.0, kp_min: 100.0, kp_max: 150.0, kd_min: 20.0, kd_max: 30.0, e_deadzone: 0.001, e_scale: 0.05}  # rad
-  pitch: {gamma_p: 0.5, gamma_d: 0.5, sigma_p: 1.0, sigma_d: 1.0, kp_min: 100.0, kp_max: 150.0, kd_min: 20.0, kd_max: 30.0, e_deadzone: 0.001, e_scale: 0.05}  # rad
+  roll: {gamma_p: 0.5, gamma_d: 0.5, sigma_p: 1.0, sigma_d: 1.0, kp_min: 110.25, kp_max: 165.375, kd_min: 21.0, kd_max: 31.5, e_deadzone: 0.001, e_scale: 0.05}  # rad
+  pitch: {gamma_p: 0.5, gamma_d: 0.5, sigma_p: 1.0, sigma_d: 1.0, kp_min: 110.25, kp_max: 165.375, kd_min: 21.0, kd_max: 31.5, e_deadzone: 0.001, e_scale: 0.05}  # rad
   yaw: {gamma_p: 0.5, gamma_d: 0.5, sigma_p: 1.0, sigma_d: 1.0, kp_min: 1.0, kp_max: 1.5, kd_min: 2.0, kd_max: 3.0, e_deadzone: 0.002, e_scale: 0.1}  # rad
 
 # RBF-ADRC robust network (controllers.rbf). output_scale S (rad/s^2) bounds u_robust at
@@ -125,4 +132,5 @@ network:
 # attitude blends from the deck's to level, before the full cascade takes over.
 takeoff:
   clearance: 0.05  # m: least that keeps the uphill feet clear leveling 15 deg (controllers.takeoff)
-  spool_threshold: 0.01  # m
+  spool_threshold: 0.005  # m: spool up sooner; at 0.01 offshore_deck seed 4 re-contacted (the
+  # deck's jitter dipped away under the half-spooled rotors), at 0.0075 seed 18 did

@@ -20,26 +20,7 @@ SEEDS = range(10)
 DURATION = 4.5
 
 
-_OFFSHORE_FAILS = (
-    "measured (tuned, clearance 0.05 m): offshore_deck rbf-adrc/tuned lifts off cleanly (slip < "
-    "1 mm, no tip-over) and hovers on all 10 seeds; seed 4 levels 1.57 s after lift-off (limit "
-    "1.5 s; seeds 3, 8, 9 at 1.46-1.49 s) and re-contacts once: a jitter dip of the deck "
-    "(-4.5 m/s^2) unloads the feet at 1.109 s while the lagged thrust is 8.5 N, half the "
-    "weight, and the deck comes back at 1.144 s (1 of seeds 0-39). Driving the rotors at their "
-    "fastest rate through the weight at spool-up removes that re-contact, but no ground-phase "
-    "rule tried moved seed 4's level time below 1.56 s: its roll peaks at -3.05 deg at 2.4 s, "
-    "the y loop recovering after the gust through a 0.2 s attitude lag (roll wc 10 rad/s) in "
-    "a -0.32 N Dryden side force, well after the ground phase has ended"
-)
-
-
-@pytest.mark.parametrize(
-    "scenario",
-    [
-        "tilted_deck",
-        pytest.param("offshore_deck", marks=pytest.mark.xfail(strict=True, reason=_OFFSHORE_FAILS)),
-    ],
-)
+@pytest.mark.parametrize("scenario", ["tilted_deck", "offshore_deck"])
 def test_takeoff_is_clean_across_seeds(scenario: str) -> None:
     failures = []
     for seed in SEEDS:
