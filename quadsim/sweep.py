@@ -280,22 +280,78 @@ def _flatten(value: Any, prefix: str, out: dict[str, Any]) -> None:
 
 def run_case(base: str, fixed: Sequence[str], case: Case) -> dict[str, Any]:
     """Run one case and return its flat row; never raises for a failing run."""
-    row: dict[str, Any] = {"case_id": case.case_id, "index": case.index}
-    row.update({f"param.{k}": v for k, v in case.overrides})
+    row = _case_row(case)
     try:
         from quadsim.controller_factory import build_scenario_controller
-        from quadsim.scenario import load_scenario
         from quadsim.simulation import Simulation
 
-        scenario, _ = load_scenario(base, overrides=[*fixed, *_assignments(case)])
+        scenario = _case_scenario(base, fixed, case)
         row["controller"] = scenario.controller.name
         controller = build_scenario_controller(scenario)
         result = Simulation(scenario, controller, controller_name=scenario.controller.name).run()
-        row.update(status=str(result.status), reason=result.reason, end_time=result.end_time)
-        row.update(_metric_columns(scenario, result.telemetry))
+        return _result_row(row, scenario, result)
     except Exception as exc:  # a failing case is recorded, never fatal
         return {**_error_row(case, exc), "controller": row.get("controller", "")}
+
+
+def run_cases_vectorised(
+    base: str, fixed: Sequence[str], cases: Sequence[Case]
+) -> list[dict[str, Any]]:
+    """Run ``cases`` as the worlds of one :func:`quadsim.vector_batch.run_vectorised` call
+    and return their rows (each equal to :func:`run_case`'s to round-off).
+
+    Cases the vectorised loop does not support (its ValueError), or a batch that fails
+    otherwise, are run one by one with :func:`run_case`.
+    """
+    from quadsim.vector_batch import run_vectorised
+
+    if len(cases) == 1:
+        return [run_case(base, fixed, cases[0])]
+    try:
+        scenarios = [_case_scenario(base, fixed, c) for c in cases]
+        results = run_vectorised(scenarios)
+    except ValueError:  # not supported together (quadsim.vector_batch): one by one
+        return [run_case(base, fixed, c) for c in cases]
+    rows = []
+    for case, scenario, result in zip(cases, scenarios, results, strict=True):
+        row = {**_case_row(case), "controller": scenario.controller.name}
+        try:
+            rows.append(_result_row(row, scenario, result))
+        except Exception as exc:  # metrics of a broken run: recorded, never fatal
+            rows.append({**_error_row(case, exc), "controller": row["controller"]})
+    return rows
+
+
+def _case_row(case: Case) -> dict[str, Any]:
+    row: dict[str, Any] = {"case_id": case.case_id, "index": case.index}
+    row.update({f"param.{k}": v for k, v in case.overrides})
     return row
+
+
+def _case_scenario(base: str, fixed: Sequence[str], case: Case) -> Any:
+    from quadsim.scenario import load_scenario
+
+    return load_scenario(base, overrides=[*fixed, *_assignments(case)])[0]
+
+
+def _result_row(row: dict[str, Any], scenario: Any, result: Any) -> dict[str, Any]:
+    row.update(status=str(result.status), reason=result.reason, end_time=result.end_time)
+    row.update(_metric_columns(scenario, result.telemetry))
+    return row
+
+
+def _batches(cases: Sequence[Case], size: int) -> list[tuple[Case, ...]]:
+    """Consecutive cases in groups of at most ``size`` that name one controller (cases are
+    numbered controller-major, so each group can share one vectorised controller)."""
+    groups: list[list[Case]] = []
+    for case in cases:
+        name = dict(case.overrides).get("controller.name")
+        last = groups[-1] if groups else None
+        if last and len(last) < size and dict(last[0].overrides).get("controller.name") == name:
+            last.append(case)
+        else:
+            groups.append([case])
+    return [tuple(g) for g in groups]
 
 
 def _metric_columns(scenario: Any, telemetry: Any) -> dict[str, Any]:
@@ -355,13 +411,15 @@ def run_sweep(
     progress: bool = True,
     scheduler: str | None = None,
     timeout: float = cluster.CONNECT_TIMEOUT,
+    batch: int = 1,
 ) -> dict[str, Any]:
     """Run (or resume) a sweep; write ``cases.jsonl``, ``results.csv``, ``summary.json``.
 
     ``scheduler`` (a Dask address or ``local:N``, :mod:`quadsim.cluster`) runs the cases on
     a Dask cluster instead of ``workers`` local processes; ``timeout`` (s) bounds the wait
-    for it. Returns the summary (also written); its ``ran`` and ``reused`` count this
-    call's cases.
+    for it. ``batch`` > 1 runs groups of up to that many cases of one controller as the
+    worlds of one vectorised loop (:func:`run_cases_vectorised`; rows equal to round-off).
+    Returns the summary (also written); its ``ran`` and ``reused`` count this call's cases.
     """
     from quadsim.scenario import load_scenario
 
@@ -389,7 +447,8 @@ def run_sweep(
             total=len(cases), initial=len(cases) - len(todo), unit="run", disable=not progress
         ) as bar,
     ):
-        _record(_execute(pool, _worker_base(base, scheduler), spec.overrides, todo), fh, bar, done)
+        rows = _execute(pool, _worker_base(base, scheduler), spec.overrides, todo, batch)
+        _record(rows, fh, bar, done)
     wanted = {c.case_id for c in cases}
     rows = sorted((r for r in done.values() if r["case_id"] in wanted), key=lambda r: r["index"])
     summary = _finish(spec, base, rows, out)
@@ -448,24 +507,36 @@ def _worker_base(base: str, scheduler: str | None) -> str:
 
 
 def _execute(
-    pool: Executor | None, base: str, fixed: Sequence[str], cases: Sequence[Case]
+    pool: Executor | None,
+    base: str,
+    fixed: Sequence[str],
+    cases: Sequence[Case],
+    batch: int = 1,
 ) -> Iterable[dict[str, Any]]:
+    """Rows of ``cases`` as they finish: one task per case, or per group of ``batch`` cases
+    run vectorised (:func:`run_cases_vectorised`)."""
+    groups = _batches(cases, batch) if batch > 1 else [(c,) for c in cases]
+    task = run_cases_vectorised if batch > 1 else _run_one
     if pool is None:
-        for case in cases:
-            yield run_case(base, fixed, case)
+        for group in groups:
+            yield from task(base, fixed, group)
         return
-    futures = {pool.submit(run_case, base, tuple(fixed), c): c for c in cases}
+    futures = {pool.submit(task, base, tuple(fixed), g): g for g in groups}
     for future in as_completed(futures):
         if future.cancelled():  # dropped by the executor, e.g. a Dask scheduler that went away
             raise QuadsimError(
-                f"case {futures[future].index} was cancelled by the executor before it finished "
-                "(was the Dask scheduler stopped?); the finished cases are kept in cases.jsonl: "
-                "run the same command again to resume without redoing them"
+                f"case {futures[future][0].index} was cancelled by the executor before it "
+                "finished (was the Dask scheduler stopped?); the finished cases are kept in "
+                "cases.jsonl: run the same command again to resume without redoing them"
             )
         try:
-            yield future.result()
+            yield from future.result()
         except Exception as exc:  # a worker that died (e.g. killed for memory)
-            yield _error_row(futures[future], exc)
+            yield from (_error_row(c, exc) for c in futures[future])
+
+
+def _run_one(base: str, fixed: Sequence[str], group: Sequence[Case]) -> list[dict[str, Any]]:
+    return [run_case(base, fixed, group[0])]
 
 
 def _error_row(case: Case, exc: BaseException) -> dict[str, Any]:
@@ -621,6 +692,14 @@ def add_sweep_command(subparsers: argparse._SubParsersAction) -> None:
         metavar="S",
         help="seconds to wait for the scheduler (default %(default)g)",
     )
+    p.add_argument(
+        "--batch",
+        type=int,
+        default=1,
+        metavar="N",
+        help="run up to N cases of one controller together as the worlds of one vectorised "
+        "loop (quadsim.vector_batch; rows equal to the one-by-one run's to round-off)",
+    )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
 
 
@@ -630,6 +709,8 @@ def run_sweep_command(args: argparse.Namespace) -> int:
     out = args.out or Path("runs") / "sweeps" / spec.name
     if args.workers < 1:
         raise ConfigError(f"got {args.workers}, need at least 1", source="--workers")
+    if args.batch < 1:
+        raise ConfigError(f"got {args.batch}, need at least 1", source="--batch")
     if not args.scheduler_timeout > 0:
         raise ConfigError(
             f"got {args.scheduler_timeout}, need a number of seconds > 0",
@@ -647,6 +728,7 @@ def run_sweep_command(args: argparse.Namespace) -> int:
                 progress=not args.quiet,
                 scheduler=args.scheduler,
                 timeout=args.scheduler_timeout,
+                batch=args.batch,
             )
         except KeyboardInterrupt:
             print(

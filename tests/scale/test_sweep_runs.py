@@ -126,3 +126,35 @@ def test_rerun_command_reproduces_the_case(spec, tmp_path):
     assert tel.rows == 300
     # Same run: the same metric to the last bit (rmse needs no windows or limits).
     assert compute_metrics(tel)["channels"]["z"]["rmse"] == row["metric.channels.z.rmse"]
+
+
+def test_vectorised_batches_give_the_one_by_one_table_to_round_off(spec, tmp_path, monkeypatch):
+    import csv
+    import math
+
+    import quadsim.sweep
+
+    spec.write_text(SPEC.replace("seeds: [0, 1]", "seeds: [0, 1, 2]"))
+    one = run_sweep(spec, tmp_path / "single", workers=1, progress=False)
+
+    def no_fallback(*args):
+        raise AssertionError("a batch fell back to one-by-one runs")
+
+    monkeypatch.setattr(quadsim.sweep, "run_case", no_fallback)  # premise: batches really ran
+    batched = run_sweep(spec, tmp_path / "batched", workers=1, progress=False, batch=4)
+    assert batched["status_counts"] == one["status_counts"] == {"diverged": 6, "ok": 6}
+    tables = [tmp_path / d / "results.csv" for d in ("single", "batched")]
+    rows = [list(csv.DictReader(t.open())) for t in tables]
+    assert [r.keys() for r in rows[0]] == [r.keys() for r in rows[1]]
+    compared = 0
+    for a, b in zip(*rows, strict=True):
+        for key, x in a.items():
+            try:
+                xf, yf = float(x), float(b[key])
+            except ValueError:  # text columns (ids, status, reason) are equal exactly
+                assert x == b[key], key
+                continue
+            if math.isfinite(xf):
+                assert yf == pytest.approx(xf, rel=1e-9, abs=1e-9), key
+                compared += 1
+    assert compared > 100  # premise: the metrics were really compared
