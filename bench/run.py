@@ -30,6 +30,7 @@ import os
 import platform
 import resource
 import time
+from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor
 from multiprocessing import get_context
 from pathlib import Path
@@ -40,7 +41,7 @@ import mujoco
 from quadsim.batch import run_batch
 from quadsim.controller_factory import build_scenario_controller
 from quadsim.scenario import Scenario, load_scenario
-from quadsim.simulation import Simulation, scenario_world, vehicle_params
+from quadsim.simulation import RunResult, Simulation, scenario_world, vehicle_params
 from quadsim.vector_batch import run_vectorised
 
 __all__ = ["main", "run_benchmarks"]
@@ -143,13 +144,7 @@ def run_benchmarks(
             **pool.submit(_memory_child, base, memory_duration).result(),
         }
     scenarios = [_scenario(base, duration, "rbf-adrc", seed) for seed in range(batch)]
-    t0 = time.perf_counter()
-    results = run_batch(scenarios)
-    wall = time.perf_counter() - t0
-    env_steps = sum(
-        r.telemetry.rows * s.physics_steps_per_control
-        for r, s in zip(results, scenarios, strict=True)
-    )
+    lockstep, _ = _env_steps_per_s(run_batch, scenarios)
     with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn")) as pool:
         pool.submit(_one_run, base, 0.01, 0).result()  # start-up outside the timing
         t0 = time.perf_counter()
@@ -157,7 +152,7 @@ def run_benchmarks(
         pool_wall = time.perf_counter() - t0
     out["batch"] = {
         "worlds": batch,
-        "lockstep_env_steps_per_s": env_steps / wall,
+        "lockstep_env_steps_per_s": lockstep,
         "workers": workers,
         "process_pool_env_steps_per_s": done / pool_wall,
         "goal_env_steps_per_s": 0.8 * raw["nstep_call"] * workers,
@@ -169,23 +164,31 @@ def run_benchmarks(
 def vectorised(base: str, worlds: int, duration: float, raw: float) -> dict[str, Any]:
     """Env-steps/s of ``worlds`` rbf-adrc worlds in one :func:`run_vectorised` call."""
     scenarios = [_scenario(base, duration, "rbf-adrc", seed) for seed in range(worlds)]
-    t0 = time.perf_counter()
-    results = run_vectorised(scenarios)
-    wall = time.perf_counter() - t0
-    env_steps = sum(
-        r.telemetry.rows * s.physics_steps_per_control
-        for r, s in zip(results, scenarios, strict=True)
-    )
+    rate, results = _env_steps_per_s(run_vectorised, scenarios)
     cores = os.cpu_count() or 1
     return {
         "worlds": worlds,
         "duration_s": duration,
         "cores": cores,
-        "env_steps_per_s": env_steps / wall,
+        "env_steps_per_s": rate,
         "goal_env_steps_per_s": 0.8 * raw * cores,
-        "ratio_to_goal": env_steps / wall / (0.8 * raw * cores),
+        "ratio_to_goal": rate / (0.8 * raw * cores),
         "statuses": sorted({str(r.status) for r in results}),
     }
+
+
+def _env_steps_per_s(
+    run: Callable[[list[Scenario]], list[RunResult]], scenarios: list[Scenario]
+) -> tuple[float, list[RunResult]]:
+    """Physics steps of every world per wall second of one ``run(scenarios)`` call."""
+    t0 = time.perf_counter()
+    results = run(scenarios)
+    wall = time.perf_counter() - t0
+    env_steps = sum(
+        r.telemetry.rows * s.physics_steps_per_control
+        for r, s in zip(results, scenarios, strict=True)
+    )
+    return env_steps / wall, results
 
 
 def format_table(r: dict[str, Any]) -> str:

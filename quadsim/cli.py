@@ -8,6 +8,7 @@ traceback.
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 import textwrap
 from pathlib import Path
@@ -130,6 +131,7 @@ def _cmd_scenario(args: argparse.Namespace) -> int:
             f"lift-off   {'none' if lt is None else f'{lt:.3f} s'}, deck re-contacts "
             f"{s['deck_recontacts']}"
         )
+        lines.append(f"take-off   {_takeoff_verdict(out_dir)}")
     if "final_position_error_m" in s:
         ex, ey, ez = s["final_position_error_m"]
         lines.append(
@@ -142,6 +144,22 @@ def _cmd_scenario(args: argparse.Namespace) -> int:
         print("quadsim: interrupted; run the same command again to start over", file=sys.stderr)
         return 130
     return 0 if result.status is RunStatus.OK else 1
+
+
+def _takeoff_verdict(out_dir: Path) -> str:
+    """The take-off line of the summary, from the run's ``metrics.json``."""
+    try:
+        t = json.loads((out_dir / "metrics.json").read_text(encoding="utf-8"))["takeoff"]
+    except (OSError, ValueError, KeyError, TypeError):
+        return "no take-off metrics in metrics.json"
+    if t is None or t["liftoff_time_s"] is None:
+        return "never lifted off"
+    if not t["clean"]:
+        return f"not clean: {t['problems']}"
+    return (
+        f"clean: slip {1000 * t['slip_m']:.1f} mm, level {t['time_to_level_s']:.2f} s and "
+        f"hover {t['time_to_hover_s']:.2f} s after lift-off"
+    )
 
 
 def _cmd_list() -> int:

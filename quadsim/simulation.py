@@ -37,7 +37,7 @@ from quadsim.ground_effect import GroundEffect
 from quadsim.reference import channel_accel, channel_rate, channel_value
 from quadsim.scenario import DeckSpec, Scenario
 from quadsim.sensors import Sensors
-from quadsim.telemetry import Telemetry
+from quadsim.telemetry import Telemetry, record_loop_row
 from quadsim.world import ActuatorConfig, DeckGeometry, PhysicsConfig, World, build_world
 
 __all__ = [
@@ -393,26 +393,24 @@ class Simulation:
         airborne: bool,
     ) -> None:
         world = self.world
-        cols["time"][k] = t
-        cols["position"][k] = truth.position
-        cols["velocity"][k] = truth.velocity
         qpos = world.vehicle_qpos_adr
-        cols["quaternion"][k] = world.data.qpos[qpos + 3 : qpos + 7]
-        cols["euler"][k] = truth.euler
-        cols["euler_rates"][k] = truth.euler_rates
-        cols["body_rates"][k] = truth.body_rates
-        cols["measured_position"][k] = measured.position
-        cols["measured_euler"][k] = measured.euler
-        cols["reference_position"][k] = ref.position
-        cols["reference_yaw"][k] = ref.yaw
-        cols["rotor_command"][k] = command
-        cols["rotor_force"][k] = world.rotor_forces()
+        cols["time"][k] = t
         cols["disturbance_force"][k] = wrench[:3]
         cols["disturbance_torque"][k] = wrench[3:]
         cols["deck_pose"][k] = self._deck_state(t)[0]
-        cols["deck_contact_force"][k] = self.deck_force  # from the most recent step
-        cols["airborne"][k] = airborne
-        cols["internals"][k] = self.controller.internals()
+        record_loop_row(
+            cols,
+            k,
+            truth=truth,
+            measured=measured,
+            reference=ref,
+            command=command,
+            rotor_force=world.rotor_forces(),
+            quaternion=world.data.qpos[qpos + 3 : qpos + 7],
+            deck_contact_force=self.deck_force,  # from the most recent step
+            airborne=airborne,
+            internals=self.controller.internals(),
+        )
 
     def health(self, k: int, t: float, airborne: bool) -> tuple[RunStatus, str] | None:
         """``(status, reason)`` if the run at control step ``k`` (time ``t``) must stop."""

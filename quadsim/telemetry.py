@@ -14,10 +14,11 @@ from __future__ import annotations
 import os
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
-__all__ = ["COLUMNS", "Telemetry", "run_file"]
+__all__ = ["COLUMNS", "Telemetry", "record_loop_row", "run_file"]
 
 
 @dataclass(frozen=True)
@@ -137,3 +138,42 @@ def run_file(run_dir: Path, name: str) -> Path:
             source="command line",
         )
     return path
+
+
+def record_loop_row(
+    cols: dict[str, np.ndarray],
+    k: int,
+    *,
+    truth: Any,
+    measured: Any,
+    reference: Any,
+    command: np.ndarray,
+    rotor_force: np.ndarray,
+    quaternion: np.ndarray,
+    deck_contact_force: Any,
+    airborne: Any,
+    internals: np.ndarray,
+) -> None:
+    """Write row ``k`` of the columns the control loop produces (all but ``time``, the
+    disturbance wrench and the deck pose, which are functions of time alone).
+
+    One writer for the single run (``truth`` a :class:`controllers.interface.Measurement`,
+    rows of shape (3,)) and the vectorised batch (a
+    :class:`controllers.batch_interface.BatchMeasurement`, rows (N, 3) of time-major
+    columns): the same assignments, so both record the same values.
+    """
+    cols["position"][k] = truth.position
+    cols["velocity"][k] = truth.velocity
+    cols["quaternion"][k] = quaternion
+    cols["euler"][k] = truth.euler
+    cols["euler_rates"][k] = truth.euler_rates
+    cols["body_rates"][k] = truth.body_rates
+    cols["measured_position"][k] = measured.position
+    cols["measured_euler"][k] = measured.euler
+    cols["reference_position"][k] = reference.position
+    cols["reference_yaw"][k] = reference.yaw
+    cols["rotor_command"][k] = command
+    cols["rotor_force"][k] = rotor_force
+    cols["deck_contact_force"][k] = deck_contact_force
+    cols["airborne"][k] = airborne
+    cols["internals"][k] = internals

@@ -89,7 +89,7 @@ from quadsim.simulation import (
     Simulation,
     scenario_world,
 )
-from quadsim.telemetry import COLUMNS, Telemetry
+from quadsim.telemetry import COLUMNS, Telemetry, record_loop_row
 from quadsim.world import World
 
 __all__ = ["run_vectorised"]
@@ -575,22 +575,19 @@ class _Recorder:
         """Row ``k`` of every world, as :meth:`Simulation._record` writes it (the columns
         that depend on time alone come from :meth:`write_tables`)."""
         a = loop.layout.qpos
-        cols = self.columns
-        cols["position"][k] = truth.position
-        cols["velocity"][k] = truth.velocity
-        cols["quaternion"][k] = loop.qpos[:, a + 3 : a + 7]
-        cols["euler"][k] = truth.euler
-        cols["euler_rates"][k] = truth.euler_rates
-        cols["body_rates"][k] = truth.body_rates
-        cols["measured_position"][k] = measured.position
-        cols["measured_euler"][k] = measured.euler
-        cols["reference_position"][k] = ref.position
-        cols["reference_yaw"][k] = ref.yaw
-        cols["rotor_command"][k] = command
-        cols["rotor_force"][k] = loop.produced
-        cols["deck_contact_force"][k] = loop.deck_force
-        cols["airborne"][k] = loop.detectors.airborne
-        cols["internals"][k] = loop.controller.internals()
+        record_loop_row(
+            self.columns,
+            k,
+            truth=truth,
+            measured=measured,
+            reference=ref,
+            command=command,
+            rotor_force=loop.produced,
+            quaternion=loop.qpos[:, a + 3 : a + 7],
+            deck_contact_force=loop.deck_force,
+            airborne=loop.detectors.airborne,
+            internals=loop.controller.internals(),
+        )
 
     def write_tables(self, loop: _Loop) -> None:
         """The rows of the chunk now in ``loop.tables`` of the columns that are functions

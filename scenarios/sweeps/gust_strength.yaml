@@ -1,11 +1,13 @@
-# How strong a crosswind gust during lift-off can each controller take? The README's
-# robustness figure: success rate and time to hover against the gust's peak force.
-# Run:  quadsim sweep scenarios/sweeps/gust_strength.yaml --workers 2
-#       quadsim plot-sweep runs/sweeps/gust_strength
+# How strong a crosswind gust during lift-off can each controller take, blowing uphill (+)
+# or downhill (-) on the 15 deg deck? The README's robustness figure: clean take-off rate
+# and time to level against the gust's peak force.
+# Run:  quadsim sweep scenarios/sweeps/gust_strength.yaml --batch 21
+#       (writes runs/sweeps/gust_strength/sweep_disturbances.0.force.1.png)
 name: gust_strength
 description: >
   Tilted-deck take-off under a 1-cos crosswind gust during lift-off (0.8-1.8 s) of peak
-  0 to 20 N (the vehicle weighs 19.6 N), for LADRC, RBF-ADRC and PID, seeds 0-2.
+  -6 to 20 N along +y (uphill; the vehicle weighs 19.6 N), for LADRC, RBF-ADRC and PID,
+  seeds 0-2.
 base: tilted_deck
 overrides:
   - duration=4.5                  # s: lift-off ~1 s, gust 0.8-1.8 s, climb settles at 3.5 s;
@@ -16,7 +18,7 @@ controllers: [ladrc, rbf-adrc, pid]
 seeds: [0, 1, 2]
 grid:
   - key: disturbances.0.force.1   # N, peak crosswind of the gust (tilted_deck: 3 N)
-    values: [0.0, 4.0, 8.0, 12.0, 16.0, 20.0]
+    values: [-6.0, -3.0, 0.0, 3.0, 6.0, 12.0, 20.0]
 worst:
-  metric: takeoff.time_to_hover_s
+  metric: takeoff.time_to_level_s
   count: 5
