@@ -59,9 +59,31 @@ def _merge(base: Any, overrides: Any) -> Any:
     return copy.deepcopy(overrides)
 
 
+_PARSED: dict[tuple[str, int | None, str], ParameterSet] = {}
+"""Parsed parameter sets by (file, its modification time, repr of the overrides)."""
+_PARSED_MAX = 256
+
+
 def load_parameter_set(name_or_path: str, overrides: dict[str, Any] | None = None) -> ParameterSet:
-    """Load a parameter set by shipped name or path, merge ``overrides``, validate."""
+    """Load a parameter set by shipped name or path, merge ``overrides``, validate.
+
+    Parsed once per file version and overrides (the result is frozen): a batch of hundreds
+    of worlds or a sweep reads each file once, and an edited file is read again.
+    """
     path = _parameter_path(name_or_path)
+    try:
+        version = path.stat().st_mtime_ns
+    except OSError:
+        version = None  # load_yaml reports the missing file
+    key = (str(path), version, repr(overrides))
+    if key not in _PARSED:
+        if len(_PARSED) >= _PARSED_MAX:
+            _PARSED.clear()
+        _PARSED[key] = _parse_parameter_set(path, overrides)
+    return _PARSED[key]
+
+
+def _parse_parameter_set(path: Path, overrides: dict[str, Any] | None) -> ParameterSet:
     document = load_yaml(path)
     source = str(path)
     if overrides:
