@@ -29,7 +29,7 @@ import numpy as np
 
 from controllers.batch_interface import BatchMeasurement, BatchReference
 from controllers.batched_channels import AdrcBank, BankGroup, BatchedRbf, wrap_angles
-from controllers.cascade import REBASE_BANDWIDTH
+from controllers.cascade import rebased_offset
 from controllers.channel import AdrcGains
 from controllers.config import ATTITUDE_CHANNELS, CHANNELS, POSITION_CHANNELS, ParameterSet
 from controllers.rbf import RbfNetwork
@@ -142,19 +142,6 @@ class BatchedMixer:
     def allocate(self, forces: np.ndarray) -> np.ndarray:
         """Wrenches (N, 4) [F, tau_x, tau_y, tau_z] of rotor thrusts (N, 4), N."""
         return forces @ self._matrix_t
-
-
-def _rebased_offset(
-    o0: np.ndarray, v0: np.ndarray, t: np.ndarray
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """``controllers.cascade._rebased_offset`` elementwise: offset, rate, acceleration
-    (m, m/s, m/s^2) ``t`` s (broadcast against o0, v0) after take-over."""
-    w = REBASE_BANDWIDTH
-    decay = np.exp(-w * t)
-    c = v0 + w * o0
-    o = o0 + c * t
-    rate = c - w * o
-    return o * decay, rate * decay, -w * (c + rate) * decay
 
 
 class BatchedCascade:
@@ -315,8 +302,8 @@ class BatchedCascade:
         bank.observe(y)
 
         # Position loops, with the ground-phase drift returned to the reference smoothly.
-        offset, rate, accel = _rebased_offset(
-            self._offset, self._offset_rate, self._offset_time[:, None]
+        offset, rate, accel = rebased_offset(
+            self._offset, self._offset_rate, self._offset_time[:, None], np.exp
         )
         self._offset_time = self._offset_time + self.dt
         ref = np.array(reference.position, dtype=float)

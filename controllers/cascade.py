@@ -38,8 +38,8 @@ is always in (-pi, pi], i.e. the vehicle turns the short way.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
-from typing import Protocol
+from collections.abc import Callable, Mapping
+from typing import Protocol, TypeVar
 
 import numpy as np
 
@@ -105,15 +105,21 @@ REBASE_BANDWIDTH = 1.5
 1.5 s of lift-off, 1 rad/s is still 0.1 m off the hover point 2.5 s after lift-off)."""
 
 
-def _rebased_offset(o0: float, v0: float, t: float) -> tuple[float, float, float]:
+Offset = TypeVar("Offset", float, np.ndarray)
+
+
+def rebased_offset(
+    o0: Offset, v0: Offset, t: Offset, exp: Callable[[Offset], Offset] = math.exp
+) -> tuple[Offset, Offset, Offset]:
     """Offset, rate and acceleration (m, m/s, m/s^2) at ``t`` s after take-over.
 
     The critically damped decay ``o'' = -2 w o' - w^2 o`` from ``o(0) = o0``,
     ``o'(0) = v0``, with ``w = REBASE_BANDWIDTH``: ``o = (o0 + c t) exp(-w t)``,
-    ``c = v0 + w o0``.
+    ``c = v0 + w o0``. Floats with ``math.exp``, or arrays (elementwise, the batched
+    cascade) with ``numpy.exp``.
     """
     w = REBASE_BANDWIDTH
-    decay = math.exp(-w * t)
+    decay = exp(-w * t)
     c = v0 + w * o0
     o = o0 + c * t
     rate = c - w * o
@@ -270,7 +276,7 @@ class QuadrotorCascade:
         # SPOOLED: horizontal loops stay re-initialised (on the measured drift velocity, so
         # they take over knowing it); the attitude blends from the deck's to the targets'.
         # The drift (position and velocity off the reference) becomes the x/y reference
-        # offset that decays after take-over (``_rebased_offset``).
+        # offset that decays after take-over (``rebased_offset``).
         vel = measurement.velocity
         self._x.reset(float(pos[0]), float(reference.position[0]), float(vel[0]))
         self._y.reset(float(pos[1]), float(reference.position[1]), float(vel[1]))
@@ -301,7 +307,7 @@ class QuadrotorCascade:
             vel = reference.velocity.tolist()
             acc = reference.acceleration.tolist()
             for i in range(2):  # ground-phase drift, returned to the reference smoothly
-                offset, rate, accel = _rebased_offset(*self._offset[i], self._offset_time)
+                offset, rate, accel = rebased_offset(*self._offset[i], self._offset_time)
                 ref[i] += offset
                 vel[i] += rate
                 acc[i] += accel
