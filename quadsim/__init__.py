@@ -27,6 +27,7 @@ __all__ = [
     "load",
     "register_disturbance",
     "run",
+    "run_many",
 ]
 
 _LAZY = {
@@ -38,6 +39,7 @@ _LAZY = {
     "load": "quadsim.api",
     "register_disturbance": "quadsim.api",
     "run": "quadsim.api",
+    "run_many": "quadsim.api",
     "export_run": "quadsim.export",
     "RunResult": "quadsim.simulation",
     "Scenario": "quadsim.scenario",

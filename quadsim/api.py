@@ -48,6 +48,7 @@ __all__ = [
     "load",
     "register_disturbance",
     "run",
+    "run_many",
 ]
 
 ScenarioLike = str | Path | Mapping[str, Any] | Scenario
@@ -152,6 +153,47 @@ def run(
 
         write_run(result, document, Path(out))
     return result
+
+
+def run_many(
+    scenario: ScenarioLike,
+    *,
+    seeds: Sequence[int],
+    controller: str | None = None,
+    overrides: Sequence[str] = (),
+    duration: float | None = None,
+) -> list[RunResult]:
+    """Run one scenario for each of ``seeds``, all worlds stepped together.
+
+    The worlds run in one vectorised loop (:func:`quadsim.vector_batch.run_vectorised`:
+    one ``mujoco.batch.Batch``, the vectorised cascade for ladrc, ap-adrc and rbf-adrc;
+    world ``i`` equals ``run(scenario, seed=seeds[i], ...)`` to round-off) where that
+    supports the scenario, and otherwise in the exact lockstep loop
+    (:func:`quadsim.batch.run_batch`, e.g. for scenarios with faults).
+
+    Parameters
+    ----------
+    seeds:
+        One world per seed, in this order.
+    controller, overrides, duration:
+        As :func:`run` (a registered controller name only).
+
+    Returns
+    -------
+    list of RunResult, one per seed.
+    """
+    from quadsim.batch import run_batch
+    from quadsim.vector_batch import run_vectorised
+
+    if controller is not None:
+        overrides = [*overrides, f"controller.name={controller}"]
+    scenarios = [_load(scenario, overrides, seed, duration)[0] for seed in seeds]
+    if not scenarios:
+        return []
+    try:
+        return run_vectorised(scenarios)
+    except ValueError:  # a feature the vectorised loop does not have (its message says which)
+        return run_batch(scenarios)
 
 
 def _telemetry(source: RunResult | Telemetry) -> Telemetry:
