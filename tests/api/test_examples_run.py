@@ -12,6 +12,7 @@ ROOT = Path(__file__).resolve().parents[2]
 EXAMPLES = {
     "custom_controller.py": (["--duration", "2"], "my PD cascade  status ok"),
     "custom_disturbance.py": (["--duration", "2.5"], "peak side force 2.00 N"),
+    "monte_carlo_takeoffs.py": (["--seeds", "4"], "clean take-offs 4 of 4"),
     "parameter_study.py": (["--duration", "1.5", "--tilts", "0", "10"], "10.0  ok"),
     "read_recording.py": (["--duration", "0.5"], "match the telemetry: True"),
 }
