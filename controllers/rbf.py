@@ -199,15 +199,18 @@ class RbfNetwork:
             rng = np.random.default_rng(config.seed)
             w_in0 = rng.uniform(-1.0, 1.0, size=(n, N_INPUTS))
             w_out0 = np.zeros(n)
-        self._w_in0 = w_in0
-        self._w_out0 = w_out0
-        self.w_in = w_in0.copy()
-        self.w_out = w_out0.copy()
+        # One buffer holds every weight (W_in row by row, then w_out), so the leakage and
+        # the clipping act on all of them in one operation each; w_in and w_out are views.
+        self._weights0 = np.concatenate([w_in0.ravel(), w_out0])
+        self._weights = self._weights0.copy()
+        self.w_in = self._weights[: n * N_INPUTS].reshape(n, N_INPUTS)
+        self.w_out = self._weights[n * N_INPUTS :]
         # Leakage towards the initial weights: w <- decay w + (1 - decay) w0 (module docstring).
         self._decay = 1.0 - config.learning_rate * self.dt * config.leakage
-        self._w_in_pull = (1.0 - self._decay) * w_in0
-        self._w_out_pull = (1.0 - self._decay) * w_out0
+        self._pull = (1.0 - self._decay) * self._weights0
+        self._rate = config.learning_rate * self.dt * self._sign  # eta dt sign(b0)
         self._inv_scale = 1.0 / np.asarray(config.input_scale, dtype=float)
+        self._inv_s1 = float(self._inv_scale[0])
         self._x = np.zeros(N_INPUTS)
         self._h = np.zeros(n)
         self._hidden_grad = np.zeros(n)
@@ -223,8 +226,7 @@ class RbfNetwork:
 
     def reset(self) -> None:
         """Restore the initial weights (seeded, or from ``weights_file``) and clear the output."""
-        self.w_in[...] = self._w_in0
-        self.w_out[...] = self._w_out0
+        self._weights[...] = self._weights0
         self._x[...] = 0.0
         self._h[...] = 0.0
         self._t = 0.0
@@ -250,28 +252,22 @@ class RbfNetwork:
         """
         c = self.config
         if self._primed and c.learning_rate > 0.0:
-            rate = c.learning_rate * self.dt
-            g = rate * self._sign * error * self._inv_scale[0] * (1.0 - self._t * self._t)
+            g = self._rate * error * self._inv_s1 * (1.0 - self._t * self._t)
             # Backpropagated factor uses the output weights before this step's change.
             np.multiply(self.w_out, 1.0 - self._h * self._h, out=self._hidden_grad)
             self._hidden_grad *= g
             np.multiply.outer(self._hidden_grad, self._x, out=self._outer)
+            weights = self._weights
             if c.leakage > 0.0:
-                self.w_out *= self._decay
-                self.w_out += self._w_out_pull
-                self.w_in *= self._decay
-                self.w_in += self._w_in_pull
+                weights *= self._decay
+                weights += self._pull
             self._h *= g
             self.w_out += self._h
             self.w_in += self._outer
-            for w in (self.w_in, self.w_out):
-                np.minimum(w, c.weight_bound, out=w)
-                np.maximum(w, -c.weight_bound, out=w)
+            np.minimum(weights, c.weight_bound, out=weights)
+            np.maximum(weights, -c.weight_bound, out=weights)
         x = self._x
-        x[0] = e1
-        x[1] = e2
-        x[2] = y1
-        x *= self._inv_scale
+        np.multiply((e1, e2, y1), self._inv_scale, out=x)
         np.dot(self.w_in, x, out=self._h)
         np.tanh(self._h, out=self._h)
         self._t = math.tanh(float(np.dot(self.w_out, self._h)))

@@ -12,17 +12,22 @@ Example (Qiao et al. 2022, Eq. 36)::
 
 Position pieces are in metres, yaw pieces in radians internally; a person types yaw in
 degrees (``value_deg``, ``amplitude_deg``) or radians (``value``, ``amplitude``), not both.
+
+Every piece takes a time ``t`` in s or an array of times (the simulation evaluates the
+reference a chunk of control periods at a time); each element of an array result has the
+bits a call with that time alone gives (elementwise numpy operations, and ``float_power``,
+libm's ``pow`` as Python's ``**`` on floats, where ``power`` would use a vectorised one).
 """
 
 from __future__ import annotations
 
-import bisect
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Literal
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from quadsim.schema import meta
 
@@ -61,13 +66,13 @@ class Constant:
     def __post_init__(self) -> None:
         _one_of(self.value, self.value_deg, "value")
 
-    def __call__(self, t: float) -> float:
+    def __call__(self, t: ArrayLike) -> float:
         return _pick(self.value, self.value_deg, "value")
 
-    def rate(self, t: float) -> float:
+    def rate(self, t: ArrayLike) -> float:
         return 0.0
 
-    def accel(self, t: float) -> float:
+    def accel(self, t: ArrayLike) -> float:
         return 0.0
 
 
@@ -82,14 +87,14 @@ class Step:
     def __post_init__(self) -> None:
         _one_of(self.value, self.value_deg, "value")
 
-    def __call__(self, t: float) -> float:
-        return _pick(self.value, self.value_deg, "value") if t >= self.time else 0.0
+    def __call__(self, t: ArrayLike) -> np.ndarray:
+        return np.where(np.asarray(t) >= self.time, _pick(self.value, self.value_deg, "value"), 0.0)
 
-    def rate(self, t: float) -> float:
+    def rate(self, t: ArrayLike) -> float:
         """0 (the jump itself has no finite derivative)."""
         return 0.0
 
-    def accel(self, t: float) -> float:
+    def accel(self, t: ArrayLike) -> float:
         return 0.0
 
 
@@ -101,15 +106,17 @@ class Ramp:
     start: float = field(default=0.0, metadata=meta("s", ge=0))
     end: float | None = None
 
-    def __call__(self, t: float) -> float:
+    def __call__(self, t: ArrayLike) -> np.ndarray:
+        t = np.asarray(t)
         stop = math.inf if self.end is None else self.end
-        return self.slope * (min(t, stop) - self.start) if t > self.start else 0.0
+        return np.where(t > self.start, self.slope * (np.minimum(t, stop) - self.start), 0.0)
 
-    def rate(self, t: float) -> float:
+    def rate(self, t: ArrayLike) -> np.ndarray:
+        t = np.asarray(t)
         stop = math.inf if self.end is None else self.end
-        return self.slope if self.start <= t < stop else 0.0
+        return np.where((self.start <= t) & (t < stop), self.slope, 0.0)
 
-    def accel(self, t: float) -> float:
+    def accel(self, t: ArrayLike) -> float:
         return 0.0
 
 
@@ -126,17 +133,17 @@ class Sine:
     def __post_init__(self) -> None:
         _one_of(self.amplitude, self.amplitude_deg, "amplitude")
 
-    def __call__(self, t: float) -> float:
+    def __call__(self, t: ArrayLike) -> np.ndarray:
         amplitude = _pick(self.amplitude, self.amplitude_deg, "amplitude")
-        fn = math.sin if self.kind == "sin" else math.cos
-        return amplitude * fn(self.frequency * t + self.phase)
+        fn = np.sin if self.kind == "sin" else np.cos
+        return amplitude * fn(self.frequency * np.asarray(t) + self.phase)
 
-    def rate(self, t: float) -> float:
+    def rate(self, t: ArrayLike) -> np.ndarray:
         amplitude = _pick(self.amplitude, self.amplitude_deg, "amplitude") * self.frequency
-        arg = self.frequency * t + self.phase
-        return amplitude * (math.cos(arg) if self.kind == "sin" else -math.sin(arg))
+        arg = self.frequency * np.asarray(t) + self.phase
+        return amplitude * (np.cos(arg) if self.kind == "sin" else -np.sin(arg))
 
-    def accel(self, t: float) -> float:
+    def accel(self, t: ArrayLike) -> np.ndarray:
         return -(self.frequency**2) * self(t)
 
 
@@ -153,17 +160,18 @@ class Polyline:
         if any(b <= a for a, b in zip(self.times, self.times[1:], strict=False)):
             raise ValueError(f"polyline 'times' must increase strictly, got {list(self.times)}")
 
-    def __call__(self, t: float) -> float:
-        return float(np.interp(t, self.times, self.values))
+    def __call__(self, t: ArrayLike) -> np.ndarray:
+        return np.interp(t, self.times, self.values)
 
-    def rate(self, t: float) -> float:
+    def rate(self, t: ArrayLike) -> np.ndarray:
         """Slope of the segment holding ``t`` (0 outside the polyline)."""
-        i = bisect.bisect_right(self.times, t) - 1
-        if i < 0 or i >= len(self.times) - 1:
-            return 0.0
-        return (self.values[i + 1] - self.values[i]) / (self.times[i + 1] - self.times[i])
+        times = np.array(self.times)
+        # Segment i holds times[i] <= t < times[i + 1]; i = -1 (before the first time) and
+        # i = len - 1 (from the last on) both pick the appended 0.
+        slopes = np.append(np.diff(self.values) / np.diff(times), 0.0)
+        return slopes[np.searchsorted(times, t, side="right") - 1]
 
-    def accel(self, t: float) -> float:
+    def accel(self, t: ArrayLike) -> float:
         """0 inside segments (the corners have no finite second derivative)."""
         return 0.0
 
@@ -181,16 +189,19 @@ class Takeoff:
     start: float = field(default=0.0, metadata=meta("s", ge=0))
     duration: float = field(default=3.0, metadata=meta("s", gt=0))
 
-    def __call__(self, t: float) -> float:
-        s = min(max((t - self.start) / self.duration, 0.0), 1.0)
-        return self.height * s**3 * (10.0 - 15.0 * s + 6.0 * s * s)
+    def _s(self, t: ArrayLike) -> np.ndarray:
+        return np.clip((np.asarray(t) - self.start) / self.duration, 0.0, 1.0)
 
-    def rate(self, t: float) -> float:
-        s = min(max((t - self.start) / self.duration, 0.0), 1.0)
-        return self.height * 30.0 * s * s * (1.0 - s) ** 2 / self.duration
+    def __call__(self, t: ArrayLike) -> np.ndarray:
+        s = self._s(t)
+        return self.height * np.float_power(s, 3) * (10.0 - 15.0 * s + 6.0 * s * s)
 
-    def accel(self, t: float) -> float:
-        s = min(max((t - self.start) / self.duration, 0.0), 1.0)
+    def rate(self, t: ArrayLike) -> np.ndarray:
+        s = self._s(t)
+        return self.height * 30.0 * s * s * np.float_power(1.0 - s, 2) / self.duration
+
+    def accel(self, t: ArrayLike) -> np.ndarray:
+        s = self._s(t)
         return self.height * 60.0 * s * (1.0 - s) * (1.0 - 2.0 * s) / self.duration**2
 
 
@@ -207,16 +218,16 @@ PIECES: dict[str, type] = {
 """Signal piece types by the name used as ``type:`` in scenario files."""
 
 
-def channel_value(pieces: Sequence[Piece], t: float) -> float:
-    """Sum of the pieces at time ``t``."""
-    return sum(p(t) for p in pieces)
+def channel_value(pieces: Sequence[Piece], t: ArrayLike) -> np.ndarray:
+    """Sum of the pieces at time ``t`` (s, or an array of times: the result has its shape)."""
+    return sum((p(t) for p in pieces), np.zeros(np.shape(t)))
 
 
-def channel_rate(pieces: Sequence[Piece], t: float) -> float:
+def channel_rate(pieces: Sequence[Piece], t: ArrayLike) -> np.ndarray:
     """Time derivative of :func:`channel_value` at ``t``."""
-    return sum(p.rate(t) for p in pieces)
+    return sum((p.rate(t) for p in pieces), np.zeros(np.shape(t)))
 
 
-def channel_accel(pieces: Sequence[Piece], t: float) -> float:
+def channel_accel(pieces: Sequence[Piece], t: ArrayLike) -> np.ndarray:
     """Second time derivative of :func:`channel_value` at ``t``."""
-    return sum(p.accel(t) for p in pieces)
+    return sum((p.accel(t) for p in pieces), np.zeros(np.shape(t)))

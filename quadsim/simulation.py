@@ -12,6 +12,10 @@ Each controller period ``dt`` (default 1 ms) the loop
 5. checks the run is still healthy (finite state, inside the flight envelope, no MuJoCo
    warnings, no floor strike after lift-off).
 
+The deck motion, the disturbances and the reference are pure functions of time once bound:
+they are evaluated a chunk of ``TABLE_PERIODS`` control periods at a time (their array
+form, :class:`TimeTables`), each element with the bits of a call at that time alone.
+
 The flight controller never runs inside a MuJoCo callback (DESIGN.md: ``mjcb_control``
 runs once per RK4 stage). A run that stops early keeps every row it recorded.
 """
@@ -31,11 +35,18 @@ from controllers.vehicle import VehicleParams
 from quadsim import seeding
 from quadsim.contact import LiftoffDetector
 from quadsim.deck import DeckMotion, Sinusoid
-from quadsim.disturbances import total_wrench
+from quadsim.disturbances import (
+    ConstantWrench,
+    DrydenTurbulence,
+    OneMinusCosGust,
+    PaperGust,
+    StepWrench,
+    WhiteNoise,
+)
 from quadsim.faults import FaultState, apply_actuator_faults, apply_sensor_faults
 from quadsim.ground_effect import GroundEffect
 from quadsim.reference import channel_accel, channel_rate, channel_value
-from quadsim.scenario import DeckSpec, Scenario
+from quadsim.scenario import DeckSpec, ReferenceSpec, Scenario
 from quadsim.sensors import Sensors
 from quadsim.telemetry import Telemetry, record_loop_row
 from quadsim.world import ActuatorConfig, DeckGeometry, PhysicsConfig, World, build_world
@@ -43,14 +54,18 @@ from quadsim.world import ActuatorConfig, DeckGeometry, PhysicsConfig, World, bu
 __all__ = [
     "BELOW_FLOOR",
     "HEALTH_CHECK_EVERY",
+    "TABLE_PERIODS",
     "RunResult",
     "RunStatus",
     "Simulation",
+    "TimeTables",
     "build_deck_motion",
+    "reference_table",
     "scenario_world",
     "thrust_limits",
     "true_vehicle_params",
     "vehicle_params",
+    "wrench_table",
 ]
 
 BELOW_FLOOR = -0.1
@@ -58,6 +73,9 @@ BELOW_FLOOR = -0.1
 
 HEALTH_CHECK_EVERY = 10
 """Controller periods between envelope and warning checks (finite-state checks run every step)."""
+
+TABLE_PERIODS = 500
+"""Control periods per evaluation of the time functions (deck, disturbances, reference)."""
 
 
 class RunStatus(StrEnum):
@@ -155,6 +173,58 @@ def build_deck_motion(deck: DeckSpec, rng: np.random.Generator) -> DeckMotion:
     )
 
 
+def reference_table(r: ReferenceSpec, times: np.ndarray) -> tuple[np.ndarray, ...]:
+    """Reference ``r`` relative to its origin at ``times`` (K,) s: position (K, 3) m, yaw (K,)
+    rad, velocity (K, 3), yaw rate (K,), acceleration (K, 3), yaw acceleration (K,)."""
+    axes = (r.x, r.y, r.z)
+    return (
+        np.stack([channel_value(p, times) for p in axes], axis=-1),
+        channel_value(r.yaw, times),
+        np.stack([channel_rate(p, times) for p in axes], axis=-1),
+        channel_rate(r.yaw, times),
+        np.stack([channel_accel(p, times) for p in axes], axis=-1),
+        channel_accel(r.yaw, times),
+    )
+
+
+def wrench_table(disturbances: tuple, times: np.ndarray) -> np.ndarray:
+    """The disturbance wrench at each of ``times`` (T,) s, (T, 6), summed in entry order as
+    :func:`quadsim.disturbances.total_wrench`: the built-in types in their array form, any
+    other (a registered type may take one time only) one time at a time."""
+    builtin = (ConstantWrench, StepWrench, OneMinusCosGust, PaperGust, WhiteNoise, DrydenTurbulence)
+    out = np.zeros((len(times), 6))
+    for d in disturbances:
+        if type(d) in builtin:
+            out += d.wrench(times)
+        else:
+            out += np.array([d.wrench(t) for t in times.tolist()])
+    return out
+
+
+class TimeTables:
+    """The functions of time of one run over control periods ``[k0, k1)``.
+
+    ``deck_pose``, ``deck_rate``, ``deck_accel`` (K, S, 3) and ``wrench`` (K, S, 6, the
+    disturbance wrench) on the physics grid ``k dt + j h`` (``j < S`` physics steps per
+    period), ``reference`` at ``k dt`` (:func:`reference_table`). Periods past the run's
+    last one repeat it (the bound disturbances hold only up to the run's duration).
+    """
+
+    def __init__(self, sim: Simulation, k0: int, k1: int):
+        s = sim.scenario
+        steps = s.physics_steps_per_control
+        periods = np.minimum(np.arange(k0, k1), s.n_control_steps - 1)
+        control = periods * s.control_dt
+        times = (control[:, None] + np.arange(steps)[None, :] * s.physics.timestep).ravel()
+        shape = (k1 - k0, steps)
+        self.k0, self.k1 = k0, k1
+        self.deck_pose, self.deck_rate, self.deck_accel = (
+            d.reshape(*shape, 3) for d in sim.deck_motion.derivatives(times)
+        )
+        self.wrench = wrench_table(sim.disturbances, times).reshape(*shape, 6)
+        self.reference = reference_table(s.reference, control)
+
+
 class Simulation:
     """One closed-loop run of ``scenario`` flown by ``controller``.
 
@@ -215,8 +285,7 @@ class Simulation:
         self.airborne = False
         ge = scenario.vehicle.ground_effect
         self.ground_effect = GroundEffect(self.world, ge) if ge.enabled else None
-        self._deck_cache: tuple[float, tuple[np.ndarray, np.ndarray, np.ndarray]] | None = None
-        self._wrench_cache: tuple[float, np.ndarray] | None = None
+        self._tables: TimeTables | None = None
         self.deck_force = 0.0
         """N, deck contact normal force of the most recent physics step."""
 
@@ -241,21 +310,32 @@ class Simulation:
         self.detector.reset()
         self.airborne = False
         self.deck_force = world.deck_contact_force()
-        self._deck_cache = self._wrench_cache = None
+        self._tables = None
         self.fault_state = FaultState(thrust_limits=thrust_limits(s))
 
     def reference(self, t: float) -> Reference:
         """The reference at time ``t`` in world coordinates."""
-        r = self.scenario.reference
-        axes = (r.x, r.y, r.z)
+        return self._reference_row(reference_table(self.scenario.reference, np.array([t])), 0)
+
+    def _reference_row(self, table: tuple[np.ndarray, ...], i: int) -> Reference:
+        """Row ``i`` of a :func:`reference_table` in world coordinates."""
+        pos, yaw, vel, yaw_rate, acc, yaw_accel = table
         return Reference(
-            position=self.origin + np.array([channel_value(p, t) for p in axes]),
-            yaw=channel_value(r.yaw, t),
-            velocity=np.array([channel_rate(p, t) for p in axes]),
-            yaw_rate=channel_rate(r.yaw, t),
-            acceleration=np.array([channel_accel(p, t) for p in axes]),
-            yaw_accel=channel_accel(r.yaw, t),
+            position=self.origin + pos[i],
+            yaw=float(yaw[i]),
+            velocity=vel[i],
+            yaw_rate=float(yaw_rate[i]),
+            acceleration=acc[i],
+            yaw_accel=float(yaw_accel[i]),
         )
+
+    def tables(self, k: int) -> TimeTables:
+        """The time tables holding control period ``k`` (the next chunk evaluated when
+        ``k`` leaves the current one)."""
+        tables = self._tables
+        if tables is None or not tables.k0 <= k < tables.k1:
+            tables = self._tables = TimeTables(self, k, k + TABLE_PERIODS)
+        return tables
 
     def begin(self) -> Telemetry:
         """Initial state, controller reset on the first measurement; empty telemetry."""
@@ -284,16 +364,17 @@ class Simulation:
         """
         dt = self.scenario.control_dt
         t = k * dt
+        tables = self.tables(k)
+        kk = k - tables.k0
         truth = self.world.measure()
         measured = self.sense(t, truth)
-        ref = self.reference(t)
+        ref = self._reference_row(tables.reference, kk)
         command = self.controller.update(t, measured, ref)
         if not np.isfinite(command).all():
             reason = f"the controller returned non-finite rotor forces at t = {t:.3f} s"
             return RunStatus.DIVERGED, reason, t
         self.actuate(t, command)
-        wrench = self._disturbance_wrench(t)
-        self._record(tel.columns, k, t, truth, measured, ref, command, wrench, self.airborne)
+        self._record(tel.columns, k, t, truth, measured, ref, command, tables, self.airborne)
         tel.rows = k + 1
         failure = self.advance(k)
         if failure is not None:
@@ -353,11 +434,15 @@ class Simulation:
         s = self.scenario
         h = s.physics.timestep
         t = k * s.control_dt
+        tables = self.tables(k)
+        kk = k - tables.k0
         ground_effect = self.ground_effect
         for j in range(s.physics_steps_per_control):
             ts = t + j * h
-            world.set_deck_state(*self._deck_state(ts))
-            wrench = self._disturbance_wrench(ts)
+            world.set_deck_state(
+                tables.deck_pose[kk, j], tables.deck_rate[kk, j], tables.deck_accel[kk, j]
+            )
+            wrench = tables.wrench[kk, j]
             if ground_effect is not None:
                 wrench = wrench + ground_effect.wrench(world, world.rotor_forces())
             world.set_external_wrench(wrench[:3], wrench[3:])
@@ -365,20 +450,6 @@ class Simulation:
             self.deck_force = world.deck_contact_force()
             self.airborne = self.detector.update(ts + h, self.deck_force)
         return self.health(k, t + s.control_dt, self.airborne)
-
-    def _deck_state(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """``deck_motion.derivatives(t)``, evaluated once per ``t``: the telemetry row at
-        ``t_k`` and the first physics step of the period ask for the same instant."""
-        if self._deck_cache is None or self._deck_cache[0] != t:
-            self._deck_cache = (t, self.deck_motion.derivatives(t))
-        return self._deck_cache[1]
-
-    def _disturbance_wrench(self, t: float) -> np.ndarray:
-        """``total_wrench(disturbances, t)``, evaluated once per ``t`` (a pure function of
-        ``t`` once bound, ``quadsim.disturbances``); the arrays are never written to."""
-        if self._wrench_cache is None or self._wrench_cache[0] != t:
-            self._wrench_cache = (t, total_wrench(self.disturbances, t))
-        return self._wrench_cache[1]
 
     def _record(
         self,
@@ -389,15 +460,17 @@ class Simulation:
         measured: Measurement,
         ref: Reference,
         command: np.ndarray,
-        wrench: np.ndarray,
+        tables: TimeTables,
         airborne: bool,
     ) -> None:
         world = self.world
         qpos = world.vehicle_qpos_adr
+        kk = k - tables.k0
+        wrench = tables.wrench[kk, 0]
         cols["time"][k] = t
         cols["disturbance_force"][k] = wrench[:3]
         cols["disturbance_torque"][k] = wrench[3:]
-        cols["deck_pose"][k] = self._deck_state(t)[0]
+        cols["deck_pose"][k] = tables.deck_pose[kk, 0]
         record_loop_row(
             cols,
             k,

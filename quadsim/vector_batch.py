@@ -9,8 +9,7 @@ worlds with one ``Batch.step`` call per physics step (on ``nthread`` threads):
    Euler angles and rates through :mod:`quadsim.conventions` on (N, 4) arrays;
 2. sensors: each world's noise drawn from its own stream, a chunk of periods at a time (the
    same numbers as one draw per period); worlds without noise pass the truth through;
-3. reference: evaluated once per distinct ``scenario.reference`` per period, plus each
-   world's origin;
+3. reference: each world's table row plus its origin;
 4. controller: any :class:`controllers.batch_interface.BatchController` (default:
    :func:`quadsim.controller_factory.build_scenario_batch_controller`, the vectorised
    cascade where the worlds share a vectorised controller);
@@ -22,8 +21,9 @@ worlds with one ``Batch.step`` call per physics step (on ``nthread`` threads):
 7. health (non-finite state, envelope, MuJoCo warnings, floor strike) per world: a world
    that fails stops (its telemetry ends there, as a single run's), the others go on.
 
-The deck motion and the disturbances are pure functions of time once bound: they are
-evaluated per world over a chunk of ``chunk`` periods with one call each (their array form).
+The deck motion, the disturbances and the reference are pure functions of time once bound:
+each world's :class:`quadsim.simulation.TimeTables` (the single run's own) evaluates them
+over chunks of ``TABLE_PERIODS`` periods in their array form.
 
 Equality with the single run (``tests/scale/test_vector_batch_equals_single.py``): world
 ``i`` gives the telemetry of ``Simulation(scenario_i, controller_i).run()`` to floating-point
@@ -54,8 +54,9 @@ counters are read from its own ``MjData`` when that happened. Warnings that do n
 (a full contact or constraint arena) are not detected, unlike in the single run.
 
 Not supported (``ValueError``; use :func:`quadsim.batch.run_batch`): scenarios with faults,
-disturbances other than the built-in types, worlds of different control period or physics
-step, or models whose ``MjData`` layouts differ.
+worlds of different control period or physics step, or models whose ``MjData`` layouts
+differ. Registered disturbance types run, one time at a time
+(:func:`quadsim.simulation.wrench_table`).
 """
 
 from __future__ import annotations
@@ -77,25 +78,22 @@ from quadsim.conventions import (
     quat_to_matrix,
     wrap_angle,
 )
-from quadsim.disturbances import DISTURBANCES, total_wrench
 from quadsim.ground_effect import RAY_MARGIN, extra_thrust_wrench, thrust_factor
-from quadsim.reference import channel_accel, channel_rate, channel_value
-from quadsim.scenario import ReferenceSpec, Scenario
+from quadsim.scenario import Scenario
 from quadsim.simulation import (
     BELOW_FLOOR,
     HEALTH_CHECK_EVERY,
+    TABLE_PERIODS,
     RunResult,
     RunStatus,
     Simulation,
+    TimeTables,
     scenario_world,
 )
 from quadsim.telemetry import COLUMNS, Telemetry, record_loop_row
 from quadsim.world import World
 
 __all__ = ["run_vectorised"]
-
-_CHUNK = 500
-"""Control periods per evaluation of the time functions (deck, disturbances, reference)."""
 
 _FLOOR_FORCE_EPS = 1e-9
 """N: a floor normal force above this is a floor contact (the single run tests > 0; the sum
@@ -126,13 +124,6 @@ def _check_compatible(scenarios: Sequence[Scenario]) -> None:
             )
         if s.faults:
             raise ValueError(f"scenario {s.name} has faults, which are not vectorised{hint}")
-        builtin = tuple(DISTURBANCES.values())
-        for d in s.disturbances:
-            if not isinstance(d, builtin):
-                raise ValueError(
-                    f"disturbance {type(d).__name__} of {s.name} is not a built-in type "
-                    f"(no array-of-times form){hint}"
-                )
 
 
 def _deck_mass_index(model: mujoco.MjModel, dofs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -255,28 +246,18 @@ class _WorldConstants:
 
 
 class _Tables:
-    """The time functions of every world over control periods ``[k0, k1)``: deck and
-    disturbances (N, K, S, ...) on the physics grid ``k dt + j h``, each reference (K, ...)
-    at ``k dt``, sensor noise (N, K, 15). A world's periods past its own end repeat its last
-    one (unused)."""
+    """The time functions of every world over control periods ``[k0, k1)``: each world's
+    :class:`quadsim.simulation.TimeTables` (the single run's own), stacked on a leading world
+    axis: deck and disturbances (N, K, S, ...), references (N, K, ...), sensor noise
+    (N, K, 15)."""
 
-    def __init__(self, sims: Sequence[Simulation], groups: list[ReferenceSpec], k0: int, k1: int):
-        s0 = sims[0].scenario
-        dt, h, steps = s0.control_dt, s0.physics.timestep, s0.physics_steps_per_control
-        periods = np.arange(k0, k1)
-        shape = (len(sims), k1 - k0, steps)
-        deck, wrench = [], []
-        for sim in sims:  # a world's functions hold only up to its own end: clip there
-            last = sim.scenario.n_control_steps - 1
-            times = np.minimum(periods, last)[:, None] * dt + np.arange(steps)[None, :] * h
-            deck.append(sim.deck_motion.derivatives(times.ravel()))
-            wrench.append(total_wrench(sim.disturbances, times.ravel()))
-        self.deck_pose, self.deck_rate, self.deck_accel = (
-            np.array([d[i] for d in deck]).reshape(*shape, 3) for i in range(3)
-        )
-        self.wrench = np.array(wrench).reshape(*shape, 6)
-        control = [k * dt for k in range(k0, k1)]
-        self.reference = [_reference_table(r, control) for r in groups]
+    def __init__(self, sims: Sequence[Simulation], k0: int, k1: int):
+        worlds = [TimeTables(sim, k0, k1) for sim in sims]
+        self.deck_pose = np.stack([w.deck_pose for w in worlds])
+        self.deck_rate = np.stack([w.deck_rate for w in worlds])
+        self.deck_accel = np.stack([w.deck_accel for w in worlds])
+        self.wrench = np.stack([w.wrench for w in worlds])
+        self.reference = tuple(np.stack([w.reference[i] for w in worlds]) for i in range(6))
         self.noise = _noise(sims, k1 - k0)
 
 
@@ -290,29 +271,6 @@ def _noise(sims: Sequence[Simulation], rows: int) -> np.ndarray | None:
     return np.array(
         [sim.sensors.draw(rows) if sim.sensors.enabled else np.zeros((rows, 15)) for sim in sims]
     )
-
-
-def _reference_table(r: ReferenceSpec, times: list[float]) -> tuple[np.ndarray, ...]:
-    """(position (K, 3), yaw (K,), velocity, yaw rate, acceleration, yaw acceleration) of
-    reference ``r`` relative to its origin, as :meth:`Simulation.reference` evaluates it."""
-    axes = (r.x, r.y, r.z)
-    return (
-        np.array([[channel_value(p, t) for p in axes] for t in times]),
-        np.array([channel_value(r.yaw, t) for t in times]),
-        np.array([[channel_rate(p, t) for p in axes] for t in times]),
-        np.array([channel_rate(r.yaw, t) for t in times]),
-        np.array([[channel_accel(p, t) for p in axes] for t in times]),
-        np.array([channel_accel(r.yaw, t) for t in times]),
-    )
-
-
-def _distinct_references(scenarios: Sequence[Scenario]) -> list[ReferenceSpec]:
-    """The distinct references, in order of first appearance."""
-    out: list[ReferenceSpec] = []
-    for s in scenarios:
-        if s.reference not in out:
-            out.append(s.reference)
-    return out
 
 
 class _Stops:
@@ -376,8 +334,6 @@ class _Loop:
             np.array([sim.scenario.liftoff.threshold for sim in sims]),
             np.array([sim.scenario.liftoff.hold_time for sim in sims]),
         )
-        self.references = _distinct_references([sim.scenario for sim in sims])
-        self.group = np.array([self.references.index(sim.scenario.reference) for sim in sims])
         self.stops = _Stops(self.c.n_steps, self.dt)
         self.tables: _Tables | None = None
         self.k0 = 0
@@ -414,10 +370,7 @@ class _Loop:
 
     def reference(self, kk: int) -> BatchReference:
         assert self.tables is not None
-        g = self.group
-        pos, yaw, vel, yaw_rate, acc, yaw_acc = (
-            np.array([table[i][kk] for table in self.tables.reference])[g] for i in range(6)
-        )
+        pos, yaw, vel, yaw_rate, acc, yaw_acc = (r[:, kk] for r in self.tables.reference)
         return BatchReference(
             position=self.c.origin + pos,
             yaw=yaw,
@@ -430,7 +383,7 @@ class _Loop:
     def load_tables(self, k: int) -> None:
         """Evaluate the time functions over the chunk of periods starting at ``k``."""
         self.k0 = k
-        self.tables = _Tables(self.sims, self.references, k, min(k + _CHUNK, self.c.n_steps.max()))
+        self.tables = _Tables(self.sims, k, min(k + TABLE_PERIODS, self.c.n_steps.max()))
 
     # ------------------------------------------------------------ per substep
     def drive_deck(self, kk: int, j: int) -> None:
@@ -695,7 +648,7 @@ def _loop(loop: _Loop, recorder: _Recorder) -> None:
                 if not alive.any():
                     break
                 t = k * dt
-                if k >= loop.k0 + _CHUNK:
+                if k >= loop.k0 + TABLE_PERIODS:
                     loop.load_tables(k)
                     recorder.write_tables(loop)
                 assert loop.tables is not None

@@ -316,14 +316,15 @@ class World:
             feels the whole deck acceleration as velocity kicks, which makes a resting quad
             chatter on a vibrating deck (see models/README.md, "Deck").
         """
-        self.data.qpos[self._deck_qpos] = pose
-        self.data.qvel[self._deck_dof] = rates
-        self.data.qfrc_applied[self._deck_dof] = 0.0
-        if accelerations is not None:
-            self._qacc_scratch[:] = 0.0
-            self._qacc_scratch[self._deck_dof] = accelerations
-            mujoco.mj_mulM(self.model, self.data, self._qfrc_scratch, self._qacc_scratch)
-            self.data.qfrc_applied[self._deck_dof] = self._qfrc_scratch[self._deck_dof]
+        data = self.data
+        data.qpos[self._deck_qpos] = pose
+        data.qvel[self._deck_dof] = rates
+        if accelerations is None:
+            data.qfrc_applied[self._deck_dof] = 0.0
+        else:
+            self._qacc_scratch[self._deck_dof] = accelerations  # its other entries stay 0
+            mujoco.mj_mulM(self.model, data, self._qfrc_scratch, self._qacc_scratch)
+            data.qfrc_applied[self._deck_dof] = self._qfrc_scratch[self._deck_dof]
 
     def drive_deck(self, motion: DeckMotion, t: float) -> None:
         """Set the deck to ``motion`` at time ``t`` (s), accelerations included."""

@@ -15,6 +15,7 @@ Statuses, reasons, end times, lift-off times, re-contacts and row counts must be
 """
 
 import dataclasses
+import math
 
 import numpy as np
 import pytest
@@ -22,7 +23,7 @@ import pytest
 from controllers.batch_interface import PerWorldControllers
 from controllers.batched_cascade import BatchedCascade
 from quadsim.controller_factory import build_scenario_batch_controller, build_scenario_controller
-from quadsim.disturbances import StepWrench
+from quadsim.disturbances import ConstantWrench, StepWrench
 from quadsim.scenario import load_scenario
 from quadsim.simulation import RunStatus, Simulation
 from quadsim.vector_batch import run_vectorised
@@ -146,3 +147,20 @@ def test_unsupported_batches_raise_and_name_the_fallback():
         run_vectorised([hover, _load("rotor_fault", "duration=0.1")])
     with pytest.raises(ValueError, match=r"physics step.*run_batch"):
         run_vectorised([hover, _load("hover", "duration=0.1", "physics.timestep=0.0005")])
+
+
+def test_a_registered_disturbance_type_runs_in_the_batch():
+    # A user's type with a scalar-only wrench(t) (math.sin): the batch evaluates it one time
+    # at a time, and world i still equals its single run.
+    @dataclasses.dataclass(frozen=True)
+    class Sway(ConstantWrench):
+        def wrench(self, t: float) -> np.ndarray:
+            return super().wrench(t) * math.sin(2.0 * math.pi * t)
+
+    base = _load("hover_disturbance", "duration=1.0", "seed=0")
+    sway = dataclasses.replace(base, disturbances=(Sway(force=(0.5, -0.3, 0.0)),))
+    worlds = [sway, dataclasses.replace(sway, seed=1)]
+    batch = run_vectorised(worlds, nthread=2)
+    for scenario, got in zip(worlds, batch, strict=True):
+        _assert_equal_runs(got, _single(scenario))
+    assert np.ptp(batch[0].telemetry["disturbance_force"][:, 0]) > 0.9  # premise: it acted
