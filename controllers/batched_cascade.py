@@ -29,7 +29,7 @@ import numpy as np
 
 from controllers.batch_interface import BatchMeasurement, BatchReference
 from controllers.batched_channels import AdrcBank, BankGroup, BatchedRbf, wrap_angles
-from controllers.cascade import rebased_offset
+from controllers.cascade import takeover_offset
 from controllers.channel import AdrcGains
 from controllers.config import ATTITUDE_CHANNELS, CHANNELS, POSITION_CHANNELS, ParameterSet
 from controllers.rbf import RbfNetwork
@@ -274,7 +274,7 @@ class BatchedCascade:
             self._blend = np.where(spooled, blend, self._blend)
             self._phase[spooled & (self._blend >= 1.0)] = _FLYING
             # Horizontal loops re-initialised on the measured drift, which becomes the
-            # x/y reference offset that decays after take-over.
+            # x/y reference offset that returns to zero after take-over (``takeover_offset``).
             vel = measurement.velocity
             self.bank.reset(spooled, _XY, pos[:, _XY], reference.position[:, _XY], vel[:, _XY])
             rows = spooled[:, None]
@@ -302,8 +302,8 @@ class BatchedCascade:
         bank.observe(y)
 
         # Position loops, with the ground-phase drift returned to the reference smoothly.
-        offset, rate, accel = rebased_offset(
-            self._offset, self._offset_rate, self._offset_time[:, None], np.exp
+        offset, rate, accel = takeover_offset(
+            self._offset, self._offset_rate, self._offset_time[:, None], self.takeoff
         )
         self._offset_time = self._offset_time + self.dt
         ref = np.array(reference.position, dtype=float)

@@ -38,7 +38,7 @@ is always in (-pi, pi], i.e. the vehicle turns the short way.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping
 from typing import Protocol, TypeVar
 
 import numpy as np
@@ -49,7 +49,14 @@ from controllers.takeoff import TakeoffConfig, TakeoffPhase
 from controllers.targets import attitude_targets
 from controllers.vehicle import VehicleParams
 
-__all__ = ["ATTITUDE_CHANNELS", "POSITION_CHANNELS", "QuadrotorCascade", "SisoChannel"]
+__all__ = [
+    "ATTITUDE_CHANNELS",
+    "POSITION_CHANNELS",
+    "QuadrotorCascade",
+    "SisoChannel",
+    "rebased_offset",
+    "takeover_offset",
+]
 
 POSITION_CHANNELS = ("x", "y", "z")
 """Position channels: world x, y, z (m); their u is an acceleration, m/s^2."""
@@ -99,31 +106,47 @@ def wrap_angle(angle: float) -> float:
     return math.pi if wrapped == -math.pi else wrapped
 
 
-REBASE_BANDWIDTH = 1.5
-"""rad/s: the x/y reference offset taken over from the ground phase decays as
-``(s + REBASE_BANDWIDTH)^2`` (measured on tilted_deck: 2 rad/s tilts too hard to level within
-1.5 s of lift-off, 1 rad/s is still 0.1 m off the hover point 2.5 s after lift-off)."""
-
-
 Offset = TypeVar("Offset", float, np.ndarray)
 
 
 def rebased_offset(
-    o0: Offset, v0: Offset, t: Offset, exp: Callable[[Offset], Offset] = math.exp
+    o0: Offset, v0: Offset, t: Offset, bandwidth: float
 ) -> tuple[Offset, Offset, Offset]:
-    """Offset, rate and acceleration (m, m/s, m/s^2) at ``t`` s after take-over.
+    """Offset, rate and acceleration (m, m/s, m/s^2) at ``t`` s after ``o(0) = o0``,
+    ``o'(0) = v0``.
 
-    The critically damped decay ``o'' = -2 w o' - w^2 o`` from ``o(0) = o0``,
-    ``o'(0) = v0``, with ``w = REBASE_BANDWIDTH``: ``o = (o0 + c t) exp(-w t)``,
-    ``c = v0 + w o0``. Floats with ``math.exp``, or arrays (elementwise, the batched
-    cascade) with ``numpy.exp``.
+    The critically damped decay ``o'' = -2 w o' - w^2 o``, ``w = bandwidth`` (rad/s):
+    ``o = (o0 + c t) exp(-w t)``, ``c = v0 + w o0``. Floats, or arrays (elementwise, the
+    batched cascade).
     """
-    w = REBASE_BANDWIDTH
-    decay = exp(-w * t)
+    w = bandwidth
+    decay = np.exp(-w * t)  # numpy's exp for floats too: the batched cascade's, bit for bit
+    if not isinstance(t, np.ndarray):
+        decay = float(decay)
     c = v0 + w * o0
     o = o0 + c * t
     rate = c - w * o
     return o * decay, rate * decay, -w * (c + rate) * decay
+
+
+def takeover_offset(
+    o0: Offset, v0: Offset, t: Offset, takeoff: TakeoffConfig
+) -> tuple[Offset, Offset, Offset]:
+    """The x/y reference offset (m, m/s, m/s^2) ``t`` s after take-over from the drift
+    ``o0``, ``v0`` (``controllers.takeoff``, ``FLYING``): :func:`rebased_offset` at
+    ``takeoff.hold_bandwidth`` for ``takeoff.hold_time``, then re-based where it is and
+    decaying at ``takeoff.return_bandwidth``. Floats or arrays (elementwise).
+    """
+    hold = takeoff.hold_time
+    if not isinstance(t, np.ndarray):  # one world: only the stage it is in
+        if t < hold:
+            return rebased_offset(o0, v0, t, takeoff.hold_bandwidth)
+        o_hold, v_hold, _ = rebased_offset(o0, v0, hold, takeoff.hold_bandwidth)
+        return rebased_offset(o_hold, v_hold, t - hold, takeoff.return_bandwidth)
+    early = rebased_offset(o0, v0, np.minimum(t, hold), takeoff.hold_bandwidth)
+    o_hold, v_hold, _ = rebased_offset(o0, v0, np.full_like(t, hold), takeoff.hold_bandwidth)
+    late = rebased_offset(o_hold, v_hold, np.maximum(t - hold, 0.0), takeoff.return_bandwidth)
+    return tuple(np.where(t < hold, e, x) for e, x in zip(early, late, strict=True))
 
 
 def _checked(channels: Mapping[str, SisoChannel], names: tuple[str, ...], kind: str) -> tuple:
@@ -276,7 +299,7 @@ class QuadrotorCascade:
         # SPOOLED: horizontal loops stay re-initialised (on the measured drift velocity, so
         # they take over knowing it); the attitude blends from the deck's to the targets'.
         # The drift (position and velocity off the reference) becomes the x/y reference
-        # offset that decays after take-over (``rebased_offset``).
+        # offset that returns to zero after take-over (``takeover_offset``).
         vel = measurement.velocity
         self._x.reset(float(pos[0]), float(reference.position[0]), float(vel[0]))
         self._y.reset(float(pos[1]), float(reference.position[1]), float(vel[1]))
@@ -307,7 +330,9 @@ class QuadrotorCascade:
             vel = reference.velocity.tolist()
             acc = reference.acceleration.tolist()
             for i in range(2):  # ground-phase drift, returned to the reference smoothly
-                offset, rate, accel = rebased_offset(*self._offset[i], self._offset_time)
+                offset, rate, accel = takeover_offset(
+                    *self._offset[i], self._offset_time, self.takeoff
+                )
                 ref[i] += offset
                 vel[i] += rate
                 acc[i] += accel

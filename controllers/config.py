@@ -18,7 +18,7 @@ network settings, PID gains, output limits and the attitude-target limits. Layou
     pid:        {x: {kp, ki, kd, derivative_tau}, ... all six channels}
     adaptation: {x: {gamma_p, ...}, ... all six channels}
     network:    {roll: {hidden, ...}, pitch: .., yaw: ..}
-    takeoff:    {clearance, spool_threshold}   # ground phase, controllers.takeoff
+    takeoff:    {clearance, spool_threshold, hold_bandwidth, hold_time, return_bandwidth}
 
 The output limits of ``limits.output`` are written into both the LADRC and the PID gains
 of their channel. Every key is required and unknown keys are refused: the builder raises

@@ -137,3 +137,6 @@ network:
 takeoff:
   clearance: 0.1  # m
   spool_threshold: 0.01  # m
+  hold_bandwidth: 1.5  # rad/s: take-over offset decay (controllers.takeoff); equal to
+  hold_time: 1.6  # s            return_bandwidth, so one decay throughout
+  return_bandwidth: 1.5  # rad/s

@@ -6,7 +6,7 @@
 # Designed with the bandwidth rule (controllers.tuning: Kp = wc^2, Kd = 2 wc, b0 = 1 since
 # the cascade maps u to force / torque with the nominal m and p):
 #   position z wc = 2 rad/s, wo = 10 rad/s (5 wc);
-#   position x/y wc = 1.8 rad/s, wo = 15 rad/s (8.3 wc): slow enough that the attitude loop
+#   position x/y wc = 1.8 rad/s, wo = 18 rad/s (10 wc): slow enough that the attitude loop
 #     (wc = 10.5, but only ~6 rad/s^2 of authority) never lets a saturated horizontal loop
 #     limit-cycle (wc = 3 did, after a crosswind gust at lift-off: tilted_deck), with an
 #     observer fast enough that the gust estimate decays soon after offshore_deck's gust
@@ -18,8 +18,13 @@
 #   seed 4 levels late (the y observer lags the gust) at wc 10 / wo 14 (1.54 s); tilted_deck's
 #   y recovery over-brakes (roll > 2 deg near 2.9 s) at wc 11 / wo 15 (2 seeds), wc 12 /
 #   wo 12 (all 10, spool_threshold 0.01) and, on seeds 10-19, wc 10.5 / wo 16 (3 seeds).
-#   Worst level times with this set, seeds 0-9 / 10-19: offshore 1.497 / 1.412 s, tilted
-#   1.168 / 1.362 s (limit 1.5 s);
+#   Those were with one take-over offset decay at 1.5 rad/s. With the two-stage return of
+#   the takeoff section below (hold at 1.3 rad/s, return at 2.5) the slower hold brakes
+#   tilted_deck's drift without over-braking, and wo is raised to 18 for offshore_deck's
+#   gust: measured on seeds 0-19, wo 15 / 17 / 18 levels offshore seed 4 at 1.507 (hold
+#   1.2) / 1.469 / 1.454 s; tilted_deck over-brakes again at wo 19 (1 seed, 1.80 s) and
+#   wo 20 (4 seeds). Worst level times with this set, seeds 0-19: offshore 1.454 s,
+#   tilted 1.261 s, tilted with 2 mm / 0.1 deg sensor noise (seeds 0-2) 1.234 s (limit 1.5 s);
 #   yaw wc = 1 rad/s, wo = 8 rad/s: the yaw authority allows no more.
 # TD (Eq. 13) on yaw only. On position the TD is off and the channels take the reference's
 # exact velocity and acceleration as feed-forward (quadsim.reference pieces are smooth;
@@ -52,7 +57,7 @@ ladrc:
     r: 1.0  # m/s^2, TD acceleration bound
     h0: 0.2  # s, TD filter factor (as Table 2)
     b0: 1.0  # u is an acceleration
-    omega_o: 15.0  # rad/s = 8.3 wc
+    omega_o: 18.0  # rad/s = 10 wc (deck take-offs, header)
     td: false  # smooth scenario references: velocity/acceleration feed-forward instead
     observer: zoh
   y:
@@ -61,7 +66,7 @@ ladrc:
     r: 1.0  # m/s^2
     h0: 0.2  # s, TD filter factor (as Table 2)
     b0: 1.0  # u is an acceleration
-    omega_o: 15.0  # rad/s = 8.3 wc
+    omega_o: 18.0  # rad/s = 10 wc (deck take-offs, header)
     td: false  # smooth scenario references: velocity/acceleration feed-forward instead
     observer: zoh
   z:
@@ -134,3 +139,7 @@ takeoff:
   clearance: 0.05  # m: least that keeps the uphill feet clear leveling 15 deg (controllers.takeoff)
   spool_threshold: 0.005  # m: spool up sooner; at 0.01 offshore_deck seed 4 re-contacted (the
   # deck's jitter dipped away under the half-spooled rotors), at 0.0075 seed 18 did
+  hold_bandwidth: 1.3  # rad/s: take-over offset decay until hold_time (controllers.takeoff);
+  # 1.5 levelled tilted_deck with sensor noise on 1 of 3 seeds, 1.2 left offshore seed 4 late
+  hold_time: 1.6  # s after take-over (~1.8 s after lift-off): past the level window
+  return_bandwidth: 2.5  # rad/s from hold_time on: hover 2.55-2.70 s after lift-off, tilted_deck

@@ -37,7 +37,8 @@ def _single(scenario):
     return Simulation(scenario, controller, controller_name=scenario.controller.name).run()
 
 
-def _assert_equal_runs(got, want):
+def _assert_equal_runs(got, want, scale=1.0):
+    """``scale`` widens the round-off tolerances (a crash amplifies them)."""
     assert got.status == want.status
     assert got.reason == want.reason
     assert got.end_time == want.end_time
@@ -56,8 +57,8 @@ def _assert_equal_runs(got, want):
             np.testing.assert_allclose(
                 a[name],
                 b[name],
-                rtol=RTOL.get(name, 1e-9),
-                atol=ATOL.get(name, 1e-9),
+                rtol=scale * RTOL.get(name, 1e-9),
+                atol=scale * ATOL.get(name, 1e-9),
                 err_msg=name,
             )
 
@@ -134,7 +135,11 @@ def test_a_failing_world_stops_alone(name, force, cause):
     want = _single(blown)
     assert want.status is not RunStatus.OK and cause in want.reason
     assert want.telemetry.rows < blown.n_control_steps
-    _assert_equal_runs(batch[1], want)
+    # The floor strike is a crash through the deck: its hard deck contact (hundreds of N)
+    # carries the contact force's 1e-9 relative round-off (module docstring of
+    # quadsim.vector_batch) into the states, measured up to 5e-9 in the controller's
+    # internals and 8e-7 N in the contact force by the end.
+    _assert_equal_runs(batch[1], want, scale=100.0 if cause == "struck the floor" else 1.0)
     for i in (0, 2):
         assert batch[i].status is RunStatus.OK
         assert batch[i].telemetry.rows == healthy.n_control_steps
