@@ -155,7 +155,6 @@ def build_scenario_batch_controller(scenarios: Sequence[Scenario]) -> BatchContr
     """
     from quadsim.simulation import thrust_limits, vehicle_params
 
-    scalar = [build_scenario_controller(s) for s in scenarios]  # validates every scenario
     first = scenarios[0]
     if first.controller.name in VECTORISED and all(
         _controller_key(s) == _controller_key(first) for s in scenarios
@@ -175,6 +174,6 @@ def build_scenario_batch_controller(scenarios: Sequence[Scenario]) -> BatchContr
                 rngs=[seeding.stream(s.seed, seeding.CONTROLLER) for s in scenarios],
                 on_ground=[s.initial.on_deck for s in scenarios],
             )
-        except ValueError:  # no vectorised form for this configuration
+        except ValueError:  # no vectorised form, or invalid: the scalar builds below say which
             pass
-    return PerWorldControllers(scalar)
+    return PerWorldControllers([build_scenario_controller(s) for s in scenarios])

@@ -86,6 +86,7 @@ from typing import Any
 
 import numpy as np
 
+from controllers.config import CHANNELS
 from quadsim.telemetry import Telemetry
 
 __all__ = [
@@ -103,7 +104,6 @@ __all__ = [
 ]
 
 SCHEMA = "quadsim.metrics/1"
-CHANNELS = ("x", "y", "z", "roll", "pitch", "yaw")
 _UNITS = {"x": "m", "y": "m", "z": "m", "roll": "rad", "pitch": "rad", "yaw": "rad"}
 _TARGETS = {"roll": "roll_target", "pitch": "pitch_target"}
 

@@ -43,6 +43,7 @@ import numpy as np
 import rerun as rr
 import rerun.blueprint as rrb
 
+from controllers.config import CHANNELS
 from controllers.vehicle import rotor_positions, spin_directions
 from quadsim.conventions import euler_zyx_to_quat_wxyz, quat_wxyz_to_xyzw
 from quadsim.errors import QuadsimError
@@ -65,9 +66,6 @@ __all__ = [
 
 TIMELINE = "sim_time"
 """Name of the simulated-time timeline (a duration, s); ``step`` is the row index."""
-
-CHANNELS = ("x", "y", "z", "roll", "pitch", "yaw")
-"""Controller channels, as prefixed in ``internal_names`` (``"x.z3"``, ``"roll.kp"``)."""
 
 THRUST_ARROW_SCALE = 0.05
 """m of arrow per N of rotor thrust (hover, 4.9 N, draws a 0.245 m arrow)."""

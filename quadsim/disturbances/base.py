@@ -22,6 +22,7 @@ from typing import Literal, Self
 import numpy as np
 from numpy.typing import ArrayLike
 
+from controllers.config import CHANNELS  # the order of every 6-vector: x, y, z, roll, pitch, yaw
 from quadsim.errors import ConfigError
 from quadsim.schema import meta
 
@@ -33,9 +34,6 @@ __all__ = [
     "SampledTable",
     "acceleration_to_wrench",
 ]
-
-CHANNELS: tuple[str, ...] = ("x", "y", "z", "roll", "pitch", "yaw")
-"""Channel order of every 6-vector: forces/accelerations on x, y, z, then roll, pitch, yaw."""
 
 Channel = Literal["x", "y", "z", "roll", "pitch", "yaw"]
 
