@@ -35,14 +35,7 @@ from controllers.vehicle import VehicleParams
 from quadsim import seeding
 from quadsim.contact import LiftoffDetector
 from quadsim.deck import DeckMotion, Sinusoid
-from quadsim.disturbances import (
-    ConstantWrench,
-    DrydenTurbulence,
-    OneMinusCosGust,
-    PaperGust,
-    StepWrench,
-    WhiteNoise,
-)
+from quadsim.disturbances import total_wrench
 from quadsim.faults import FaultState, apply_actuator_faults, apply_sensor_faults
 from quadsim.ground_effect import GroundEffect
 from quadsim.reference import channel_accel, channel_rate, channel_value
@@ -65,7 +58,6 @@ __all__ = [
     "thrust_limits",
     "true_vehicle_params",
     "vehicle_params",
-    "wrench_table",
 ]
 
 BELOW_FLOOR = -0.1
@@ -187,20 +179,6 @@ def reference_table(r: ReferenceSpec, times: np.ndarray) -> tuple[np.ndarray, ..
     )
 
 
-def wrench_table(disturbances: tuple, times: np.ndarray) -> np.ndarray:
-    """The disturbance wrench at each of ``times`` (T,) s, (T, 6), summed in entry order as
-    :func:`quadsim.disturbances.total_wrench`: the built-in types in their array form, any
-    other (a registered type may take one time only) one time at a time."""
-    builtin = (ConstantWrench, StepWrench, OneMinusCosGust, PaperGust, WhiteNoise, DrydenTurbulence)
-    out = np.zeros((len(times), 6))
-    for d in disturbances:
-        if type(d) in builtin:
-            out += d.wrench(times)
-        else:
-            out += np.array([d.wrench(t) for t in times.tolist()])
-    return out
-
-
 class TimeTables:
     """The functions of time of one run over control periods ``[k0, k1)``.
 
@@ -221,7 +199,7 @@ class TimeTables:
         self.deck_pose, self.deck_rate, self.deck_accel = (
             d.reshape(*shape, 3) for d in sim.deck_motion.derivatives(times)
         )
-        self.wrench = wrench_table(sim.disturbances, times).reshape(*shape, 6)
+        self.wrench = total_wrench(sim.disturbances, times).reshape(*shape, 6)
         self.reference = reference_table(s.reference, control)
 
 

@@ -56,7 +56,7 @@ counters are read from its own ``MjData`` when that happened. Warnings that do n
 Not supported (``ValueError``; use :func:`quadsim.batch.run_batch`): scenarios with faults,
 worlds of different control period or physics step, or models whose ``MjData`` layouts
 differ. Registered disturbance types run, one time at a time
-(:func:`quadsim.simulation.wrench_table`).
+(:func:`quadsim.disturbances.total_wrench`).
 """
 
 from __future__ import annotations

@@ -78,18 +78,24 @@ DISTURBANCES: dict[str, type] = {
 }
 """Disturbance types by the name used as ``type:`` in scenario files."""
 
+_ARRAY_FORM = tuple(DISTURBANCES.values())
+"""The built-in types, whose ``wrench`` takes an array of times (registered types, and
+subclasses that override ``wrench``, may take one time only)."""
+
 
 def total_wrench(disturbances: Iterable, t: ArrayLike) -> np.ndarray:
     """Sum of the wrenches of (bound) ``disturbances`` at time ``t`` (s), shape (6,).
 
-    ``t`` may be an array of times, shape (T,), for entries whose ``wrench`` accepts one
-    (every built-in type does); the result is then (T, 6).
+    ``t`` may be an array of times, shape (T,); the result is then (T, 6). The built-in
+    types evaluate it in their array form, any other type one time at a time. Entries are
+    summed in order, so each row has the bits of a call at that time alone.
     """
     out = np.zeros((*np.shape(t), 6))
-    if disturbances == ():
-        return out
     for d in disturbances:
-        out += d.wrench(t)
+        if np.ndim(t) and type(d) not in _ARRAY_FORM:
+            out += np.array([d.wrench(x) for x in np.asarray(t).tolist()]).reshape(out.shape)
+        else:
+            out += d.wrench(t)
     return out
 
 

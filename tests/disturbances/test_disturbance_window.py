@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 import pytest
@@ -82,3 +83,17 @@ def test_total_wrench_sums_entries() -> None:
     t = 2.0
     assert np.allclose(total_wrench((a, b), t), a.wrench(t) + b.wrench(t))
     assert total_wrench((), t).shape == (6,)
+
+
+def test_total_wrench_over_times_calls_a_scalar_only_type_one_time_at_a_time() -> None:
+    @dataclass(frozen=True)
+    class Sway(ConstantWrench):  # a user's type: math.sin takes one time only
+        def wrench(self, t: float) -> np.ndarray:
+            return super().wrench(t) * math.sin(2.0 * math.pi * t)
+
+    times = np.linspace(0.0, 1.0, 11)
+    entries = (Sway(force=(1.0, 0.0, 0.0)), StepWrench(start=0.5, force=(0.0, 2.0, 0.0)))
+    together = total_wrench(entries, times)
+    alone = np.array([total_wrench(entries, float(t)) for t in times])
+    np.testing.assert_array_equal(together, alone)
+    assert together.shape == (11, 6) and np.ptp(together[:, 0]) > 1.9  # premise: it sways
