@@ -77,7 +77,7 @@ from tqdm import tqdm
 from quadsim import cluster
 from quadsim.errors import ConfigError, QuadsimError
 from quadsim.schema import from_mapping, load_yaml, meta
-from quadsim.sweep_plots import plot_sweep, read_results, succeeded
+from quadsim.sweep_plots import plot_sweep, succeeded
 
 __all__ = [
     "Case",
@@ -540,8 +540,7 @@ def _run_one(base: str, fixed: Sequence[str], group: Sequence[Case]) -> list[dic
 
 
 def _error_row(case: Case, exc: BaseException) -> dict[str, Any]:
-    row: dict[str, Any] = {"case_id": case.case_id, "index": case.index}
-    row.update({f"param.{k}": v for k, v in case.overrides})
+    row = _case_row(case)
     row.update(controller="", status="error", reason=f"{type(exc).__name__}: {exc}")
     return row
 
@@ -658,7 +657,7 @@ def _finish(spec: SweepSpec, base: str, rows: list[dict[str, Any]], out: Path) -
         "success_rate": good / len(rows) if rows else math.nan,
         "controllers": per_controller,
         "worst": worst,
-        "figures": [p.name for p in plot_sweep(read_results(out), out, metric=spec.worst.metric)],
+        "figures": [p.name for p in plot_sweep(rows, out, metric=spec.worst.metric)],
     }
     tmp = out / "summary.json.partial"
     tmp.write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")

@@ -25,6 +25,7 @@ import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -68,20 +69,21 @@ def read_results(folder: Path) -> list[dict[str, str]]:
     return rows
 
 
-def _number(text: str | None) -> float:
+def _number(value: Any) -> float:
+    """A cell as a float (its text in results.csv or its value in memory); NaN if none."""
     try:
-        return float(text) if text not in (None, "") else math.nan
-    except ValueError:
+        return float(value) if value not in (None, "") else math.nan
+    except (TypeError, ValueError):  # text, or a list-valued parameter
         return math.nan
 
 
-def succeeded(row: Mapping[str, str]) -> bool:
+def succeeded(row: Mapping[str, Any]) -> bool:
     """Status ``ok`` and, where the row has a take-off, a clean one."""
     clean = row.get("metric.takeoff.clean")  # a bool in memory, its text in results.csv
     return row.get("status") == "ok" and clean in (None, "", True, "True")
 
 
-def swept_parameters(rows: Sequence[Mapping[str, str]]) -> list[str]:
+def swept_parameters(rows: Sequence[Mapping[str, Any]]) -> list[str]:
     """``param.*`` columns with numeric values that vary across rows (controller, seed aside)."""
     names = [k for k in rows[0] if k.startswith("param.") and k not in _NOT_SWEPT]
     swept = []
@@ -136,7 +138,7 @@ class Series:
 
 
 def series(
-    rows: Sequence[Mapping[str, str]], parameter: str, metric: str | None
+    rows: Sequence[Mapping[str, Any]], parameter: str, metric: str | None
 ) -> dict[str, Series]:
     """Per controller, success rate and metric median at each level of ``parameter``."""
     x = np.array([_number(r.get(parameter)) for r in rows])
@@ -167,7 +169,7 @@ def series(
 
 
 def plot_sweep(
-    rows: Sequence[Mapping[str, str]],
+    rows: Sequence[Mapping[str, Any]],
     out: Path,
     *,
     metric: str | None,
@@ -179,7 +181,7 @@ def plot_sweep(
     Parameters
     ----------
     rows:
-        ``results.csv`` rows (:func:`read_results`).
+        ``results.csv`` rows (:func:`read_results`), or the sweep's rows in memory.
     metric:
         Metric key without the ``metric.`` prefix (e.g. ``takeoff.slip_m``), or None for the
         success-rate panel only.
@@ -222,7 +224,7 @@ def plot_sweep(
     return written
 
 
-def _check_metric(rows: Sequence[Mapping[str, str]], metric: str, folder: Path) -> None:
+def _check_metric(rows: Sequence[Mapping[str, Any]], metric: str, folder: Path) -> None:
     known = [k.removeprefix("metric.") for k in rows[0] if k.startswith("metric.")]
     if metric not in known:
         raise ConfigError(
@@ -232,7 +234,7 @@ def _check_metric(rows: Sequence[Mapping[str, str]], metric: str, folder: Path) 
         )
 
 
-def _check_parameters(rows: Sequence[Mapping[str, str]], names: Sequence[str], folder: Path):
+def _check_parameters(rows: Sequence[Mapping[str, Any]], names: Sequence[str], folder: Path):
     swept = swept_parameters(rows)
     for name in names:
         if name not in swept:
