@@ -80,7 +80,14 @@ point; ``deck_pose`` = (heave, roll, pitch)); deck coordinates of the COM are
   tip-over (max tilt < :data:`CLEAN_MAX_TILT_RAD`), slip < :data:`CLEAN_MAX_SLIP_M`, no
   re-contact, level within :data:`CLEAN_LEVEL_WITHIN_S` of lift-off and within the hover
   tolerance at the end; ``problems`` names each criterion missed, joined by "; " (empty
-  when clean).
+  when clean);
+* ``slope_goal`` and ``slope_goal_problems``: the stricter slope take-off goal
+  (``docs/slope_takeoff.md``) — it lifted off, no tip-over, no abort, slip <
+  :data:`GOAL_MAX_SLIP_M`, no re-contact, level within :data:`GOAL_LEVEL_WITHIN_S` of
+  lift-off, ``drift_m`` <= :data:`GOAL_MAX_DRIFT_M` and ``time_to_hover_s`` <=
+  :data:`GOAL_HOVER_WITHIN_S`; phrased as ``problems``. Beyond the slope limit the goal is
+  an abort on the deck instead (``abort`` set, no lift-off), which this verdict counts as
+  missed: the sweep's clean-rate map (``quadsim.sinks.sweep_maps``) shows it apart.
 
 Landing (``landing``, only with ``landing``)
 --------------------------------------------
@@ -119,10 +126,13 @@ from quadsim.sim.telemetry import Telemetry
 
 __all__ = [
     "CHANNELS",
+    "CLEAN",
     "SCHEMA",
+    "SLOPE_GOAL",
     "ChannelMetrics",
     "ControlMetrics",
     "DeckFrame",
+    "TakeoffCriteria",
     "TakeoffMetrics",
     "WindowMetrics",
     "channel_errors",
@@ -213,6 +223,40 @@ CLEAN_MAX_TILT_RAD = math.radians(45.0)
 CLEAN_LEVEL_WITHIN_S = 1.5
 """s: a clean take-off is level within this time of lift-off."""
 
+GOAL_MAX_SLIP_M = 0.005
+"""m: largest foot slip on the deck before lift-off under the slope take-off goal."""
+GOAL_LEVEL_WITHIN_S = 0.8
+"""s: under the slope take-off goal the vehicle is level within this time of lift-off."""
+GOAL_MAX_DRIFT_M = 0.25
+"""m: largest horizontal drift from the lift-off point under the slope take-off goal."""
+GOAL_HOVER_WITHIN_S = 3.0
+"""s: under the slope take-off goal the vehicle holds the hover point within this time of
+lift-off."""
+
+
+@dataclass(frozen=True)
+class TakeoffCriteria:
+    """Limits of one take-off verdict (module docstring, "Take-off"); the limits a verdict
+    does not have are infinite, and ``abort_fails`` makes an abort after lift-off a miss."""
+
+    max_slip_m: float
+    level_within_s: float
+    max_drift_m: float = math.inf
+    hover_within_s: float = math.inf
+    abort_fails: bool = False
+
+
+CLEAN = TakeoffCriteria(max_slip_m=CLEAN_MAX_SLIP_M, level_within_s=CLEAN_LEVEL_WITHIN_S)
+"""The clean take-off (``takeoff.clean``)."""
+SLOPE_GOAL = TakeoffCriteria(
+    max_slip_m=GOAL_MAX_SLIP_M,
+    level_within_s=GOAL_LEVEL_WITHIN_S,
+    max_drift_m=GOAL_MAX_DRIFT_M,
+    hover_within_s=GOAL_HOVER_WITHIN_S,
+    abort_fails=True,
+)
+"""The slope take-off goal (``takeoff.slope_goal``, ``docs/slope_takeoff.md``)."""
+
 
 TOUCHDOWN_WINDOW_S = 0.02
 """s before first contact over which the touchdown speed is averaged."""
@@ -285,30 +329,43 @@ class TakeoffMetrics:
     abort: str | None = None
     problems: str = field(init=False)
     clean: bool = field(init=False)
+    slope_goal_problems: str = field(init=False)
+    slope_goal: bool = field(init=False)
 
     def __post_init__(self) -> None:
-        problems = takeoff_problems(self)
-        object.__setattr__(self, "problems", "; ".join(problems))
-        object.__setattr__(self, "clean", not problems)
+        for name, criteria, verdict in (
+            ("problems", CLEAN, "clean"),
+            ("slope_goal_problems", SLOPE_GOAL, "slope_goal"),
+        ):
+            problems = takeoff_problems(self, criteria)
+            object.__setattr__(self, name, "; ".join(problems))
+            object.__setattr__(self, verdict, not problems)
 
 
-def takeoff_problems(t: TakeoffMetrics) -> tuple[str, ...]:
-    """The clean-take-off criteria ``t`` misses, one phrase each (module docstring)."""
+def takeoff_problems(t: TakeoffMetrics, criteria: TakeoffCriteria = CLEAN) -> tuple[str, ...]:
+    """The take-off criteria ``t`` misses, one phrase each (module docstring): those of the
+    clean take-off, or of ``criteria`` (e.g. :data:`SLOPE_GOAL`)."""
     if t.liftoff_time_s is None:
         return ("never lifted off" + (f" (aborted: {t.abort})" if t.abort else ""),)
     problems = []
+    if criteria.abort_fails and t.abort:
+        problems.append(f"aborted after lift-off: {t.abort}")
     if t.max_tilt_rad is not None and t.max_tilt_rad > CLEAN_MAX_TILT_RAD:
         problems.append(f"tipped over ({math.degrees(t.max_tilt_rad):.1f} deg)")
     slip = t.slip_m if t.foot_slip_m is None else t.foot_slip_m
-    if slip >= CLEAN_MAX_SLIP_M:
+    if slip >= criteria.max_slip_m:
         problems.append(f"slipped {slip:.4f} m on the deck")
     if t.recontacts:
         problems.append(f"{t.recontacts} deck re-contacts")
-    if t.time_to_level_s is None or t.time_to_level_s > CLEAN_LEVEL_WITHIN_S:
+    if t.time_to_level_s is None or t.time_to_level_s > criteria.level_within_s:
         level = "never" if t.time_to_level_s is None else f"{t.time_to_level_s:.2f} s"
         problems.append(f"level {level} after lift-off")
+    if t.drift_m is not None and t.drift_m > criteria.max_drift_m:
+        problems.append(f"drifted {t.drift_m:.3f} m")
     if t.time_to_hover_s is None:
         problems.append("not within the hover tolerance at the end")
+    elif t.time_to_hover_s > criteria.hover_within_s:
+        problems.append(f"at the hover point {t.time_to_hover_s:.2f} s after lift-off")
     return tuple(problems)
 
 
