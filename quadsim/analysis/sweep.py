@@ -9,6 +9,7 @@ A sweep spec (YAML, :class:`SweepSpec`) names a base scenario and what to vary::
     seeds: [0, 1, 2]                   # an axis on seed
     grid:                              # cartesian product of axes
       - {key: disturbances.0.force.1, values: [2.0, 4.0]}
+      - {keys: [deck.roll_deg, deck.pitch_deg], values: [[10, 0], [0, 10]]}   # linked
     samples:                           # random draws, crossed with the grid
       count: 4
       seed: 7
@@ -16,6 +17,8 @@ A sweep spec (YAML, :class:`SweepSpec`) names a base scenario and what to vary::
         - {type: uniform, key: deck.roll_deg, low: 0.0, high: 20.0}
         - {type: normal, key: disturbances.1.force.0, mean: 1.0, std: 0.3}
         - {type: choice, key: vehicle.motor_time_constant, values: [0.01, 0.02]}
+    maps:                              # clean-rate maps (quadsim.sinks.sweep_maps)
+      - {x: [deck.roll_deg, deck.pitch_deg], y: disturbances.0.force.1}
 
 Cases are controllers x seeds x grid x samples, numbered in that order; each case is the
 list of ``KEY=VALUE`` overrides it applies to the base (the command that re-runs it alone
@@ -42,6 +45,9 @@ Outputs, in ``--out``:
 ``sweep_<parameter>.png``
     Success rate and the ``worst.metric`` against each swept parameter, per controller
     (:mod:`quadsim.sinks.sweep_plots`).
+``<map name>.png``
+    Each of the spec's ``maps``: the rate of runs meeting a verdict over two swept
+    parameters, per controller (:mod:`quadsim.sinks.sweep_maps`).
 
 Cases run in worker processes (``--workers``), or on a Dask cluster (``--scheduler
 tcp://HOST:PORT`` or ``local:N``, :mod:`quadsim.analysis.cluster`, ``docs/cluster.md``); only the
@@ -79,6 +85,7 @@ from quadsim.analysis.sweep_folder import read_rows
 from quadsim.config.schema import from_mapping, load_yaml, meta
 from quadsim.errors import ConfigError, QuadsimError, did_you_mean
 from quadsim.sinks.run_folder import folder_lock
+from quadsim.sinks.sweep_maps import MapSpec, check_map, plot_map
 from quadsim.sinks.sweep_plots import plot_sweep, succeeded
 
 __all__ = [
@@ -104,14 +111,35 @@ PERCENTILES = (5.0, 50.0, 95.0)
 
 @dataclass(frozen=True)
 class GridAxis:
-    """One grid axis: a scenario key and the values it takes."""
+    """One grid axis: a scenario ``key`` and the values it takes, or several ``keys`` set
+    together (linked: each value lists one value per key, e.g. a slope's roll and pitch)."""
 
-    key: str
     values: tuple[Any, ...] = field(metadata=meta(max_items=10_000))
+    key: str = ""
+    keys: tuple[str, ...] = field(default=(), metadata=meta(max_items=16))
 
     def __post_init__(self) -> None:
+        if bool(self.key) == bool(self.keys):
+            raise ValueError("a grid axis names one 'key' or a list of 'keys' (linked), not both")
         if not self.values:
-            raise ValueError(f"grid axis '{self.key}' has no values")
+            raise ValueError(f"grid axis '{self.key or list(self.keys)}' has no values")
+        for value in self.values if self.keys else ():
+            if not isinstance(value, list | tuple) or len(value) != len(self.keys):
+                raise ValueError(
+                    f"grid axis {list(self.keys)}: got value {value!r}, expected a list of "
+                    f"{len(self.keys)} values, one per key"
+                )
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        """The keys this axis sets."""
+        return self.keys or (self.key,)
+
+    def assignments(self) -> list[tuple[tuple[str, Any], ...]]:
+        """Per value, the (key, value) pairs it sets."""
+        if self.key:
+            return [((self.key, v),) for v in self.values]
+        return [tuple(zip(self.keys, v, strict=True)) for v in self.values]
 
 
 @dataclass(frozen=True)
@@ -201,11 +229,13 @@ class SweepSpec:
     grid: tuple[GridAxis, ...] = field(default=(), metadata=meta(max_items=64))
     samples: SampleSpec | None = None
     worst: WorstSpec = WorstSpec()
+    maps: tuple[MapSpec, ...] = field(default=(), metadata=meta(max_items=16))
+    """Clean-rate maps drawn when the sweep finishes (:mod:`quadsim.sinks.sweep_maps`)."""
 
     def __post_init__(self) -> None:
         if not self.seeds:
             raise ValueError("'seeds' must list at least one seed")
-        keys = [a.key for a in self.grid] + [
+        keys = [k for a in self.grid for k in a.names] + [
             p.key for p in (self.samples.parameters if self.samples else ())
         ]
         dup = sorted(
@@ -248,12 +278,11 @@ def _assignments(case: Case) -> list[str]:
 
 def expand_cases(spec: SweepSpec, base_document: dict[str, Any]) -> list[Case]:
     """Every case of ``spec`` in its fixed order (module docstring)."""
-    axes: list[list[tuple[str, Any]]] = []
+    axes: list[list[tuple[tuple[str, Any], ...]]] = []
     if spec.controllers:
-        axes.append([("controller.name", c) for c in spec.controllers])
-    axes.append([("seed", s) for s in spec.seeds])
-    for axis in spec.grid:
-        axes.append([(axis.key, v) for v in axis.values])
+        axes.append([(("controller.name", c),) for c in spec.controllers])
+    axes.append([(("seed", s),) for s in spec.seeds])
+    axes += [axis.assignments() for axis in spec.grid]
     if spec.samples is not None and spec.samples.parameters:
         rng = np.random.default_rng(spec.samples.seed)
         draws = [
@@ -265,7 +294,7 @@ def expand_cases(spec: SweepSpec, base_document: dict[str, Any]) -> list[Case]:
     salt = json.dumps([base_document, list(spec.overrides)], sort_keys=True, default=str)
     cases = []
     for index, (combo, draw) in enumerate(itertools.product(itertools.product(*axes), draws)):
-        overrides = tuple(combo) + tuple(draw)
+        overrides = tuple(pair for group in combo for pair in group) + tuple(draw)
         digest = hashlib.sha1(
             (salt + json.dumps(overrides, default=str)).encode(), usedforsecurity=False
         )
@@ -370,7 +399,7 @@ def check_cases(
     spec: SweepSpec, base: str, cases: Sequence[Case], shard: tuple[int, int], *, source: str
 ) -> None:
     """Refuse, before any case runs, a selection of no case, a case the scenario schema
-    refuses, an unknown controller and a ``worst.metric`` no run reports."""
+    refuses, an unknown controller, and a ``worst.metric`` or map no run reports."""
     from controllers.registry import CONTROLLERS
 
     if not cases:
@@ -404,6 +433,10 @@ def check_cases(
             source=source,
             key="worst.metric",
         )
+    columns = {f"param.{k}": None for c in cases for k, _ in c.overrides}
+    columns.update({f"metric.{k}": None for k in known})
+    for m in spec.maps:
+        check_map([columns], m, source)
 
 
 def metric_names(scenario: Any) -> list[str]:
@@ -715,7 +748,8 @@ def _finish(spec: SweepSpec, base: str, rows: list[dict[str, Any]], out: Path) -
         "success_rate": good / len(rows) if rows else math.nan,
         "controllers": per_controller,
         "worst": worst,
-        "figures": [p.name for p in plot_sweep(rows, out, metric=spec.worst.metric)],
+        "figures": [p.name for p in plot_sweep(rows, out, metric=spec.worst.metric)]
+        + [plot_map(rows, out, m).name for m in spec.maps],
     }
     tmp = out / "summary.json.partial"
     tmp.write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")

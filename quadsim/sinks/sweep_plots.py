@@ -16,6 +16,8 @@ differ in colour, line style and marker, so equal curves stay visible.
 A parameter with more than :data:`MAX_LEVELS` distinct values (random samples) is binned
 into :data:`BINS` equal-count bins, plotted at each bin's median. ``quadsim plot-sweep
 DIR`` writes them; :func:`quadsim.analysis.sweep.run_sweep` writes them when a sweep finishes.
+``quadsim plot-sweep DIR --map X Y`` writes a clean-rate map instead
+(:mod:`quadsim.sinks.sweep_maps`).
 """
 
 from __future__ import annotations
@@ -32,8 +34,10 @@ from typing import Any
 
 import numpy as np
 
+from quadsim.config.schema import check_name
 from quadsim.errors import ConfigError, did_you_mean
 from quadsim.sinks.sweep_labels import metric_label, parameter_label
+from quadsim.sinks.sweep_maps import MapSpec, check_map, plot_map
 
 __all__ = [
     "BINS",
@@ -273,11 +277,40 @@ def add_plot_sweep_command(subparsers: argparse._SubParsersAction) -> None:
         default=None,
         help="swept parameter to plot against (repeatable; default: every one)",
     )
+    p.add_argument(
+        "--map",
+        nargs=2,
+        metavar=("X", "Y"),
+        help="draw a clean-rate map instead: the rate of runs meeting --verdict over swept "
+        "parameters X and Y, per controller (X may join the keys of a linked grid axis with "
+        "'+', e.g. deck.roll_deg+deck.pitch_deg)",
+    )
+    p.add_argument(
+        "--verdict",
+        default=MapSpec.verdict,
+        help="with --map: true/false metric a run must meet (default %(default)s)",
+    )
+    p.add_argument(
+        "--map-name",
+        default=MapSpec.name,
+        help="with --map: the figure's name, DIR/NAME.png (default %(default)s)",
+    )
 
 
 def run_plot_sweep_command(args: argparse.Namespace) -> int:
     """``quadsim plot-sweep``: write the figures next to results.csv and list them."""
     rows = read_results(args.folder)
+    if args.map:
+        check_name(args.map_name, source="command line", key="--map-name")
+        spec = MapSpec(
+            x=tuple(args.map[0].split("+")),
+            y=args.map[1],
+            verdict=args.verdict,
+            name=args.map_name,
+        )
+        check_map(rows, spec, f"{args.folder}/results.csv")
+        print(plot_map(rows, args.folder, spec))
+        return 0
     metric = args.metric or default_metric(args.folder)
     if metric:
         _check_metric(rows, metric, args.folder)

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import csv
-import json
 from pathlib import Path
 
 import numpy as np
@@ -11,6 +9,7 @@ import pytest
 
 from quadsim.cli.main import main
 from quadsim.sinks.sweep_plots import BINS, series, succeeded, swept_parameters
+from tests.sweep_folder import write_sweep_folder
 
 
 def _rows() -> list[dict[str, str]]:
@@ -63,17 +62,8 @@ def test_sampled_parameter_is_binned_by_count() -> None:
 def test_cli_writes_one_png_per_parameter_and_rejects_typos(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    rows = [
-        {"case_id": f"c{i}", "index": str(i), **row} for i, row in enumerate(_rows())
-    ]  # a finished sweep's folder: results.csv, cases.jsonl, then summary.json
-    with (tmp_path / "results.csv").open("w", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=list(rows[0]))
-        writer.writeheader()
-        writer.writerows(rows)
-    (tmp_path / "cases.jsonl").write_text(
-        "".join(json.dumps({**r, "index": int(r["index"])}) + "\n" for r in rows)
-    )
-    (tmp_path / "summary.json").write_text(json.dumps({"cases": len(rows)}))
+    rows = [{"case_id": f"c{i}", "index": str(i), **row} for i, row in enumerate(_rows())]
+    write_sweep_folder(tmp_path, rows)
     assert main(["plot-sweep", str(tmp_path), "--metric", "takeoff.slip_m"]) == 0
     png = tmp_path / "sweep_disturbances.0.force.1.png"
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
