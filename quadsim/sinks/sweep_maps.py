@@ -7,7 +7,9 @@ map per controller (rows of panels) and per combination of the other varied para
 labelled with the fraction of its runs that have status ``ok`` and a true ``verdict``
 (default ``takeoff.slope_goal``, :mod:`quadsim.analysis.metrics`). Where at least half of
 a cell's runs ended in the same take-off abort (``metric.takeoff.abort``: ``slid``,
-``cannot_level``), the cell also names it with its count. Cells without runs stay blank.
+``cannot_level``; ``slid, bounced`` when the run touched the deck again after a lift-off,
+``metric.takeoff.recontacts``), the cell also names it with its count: an abort that set
+the vehicle down on its feet, or one that hopped. Cells without runs stay blank.
 
 A sweep spec draws its maps when it finishes (``maps:``, :mod:`quadsim.analysis.sweep`),
 and ``quadsim plot-sweep DIR --map X Y`` draws one from a finished folder; both write
@@ -28,10 +30,20 @@ from quadsim.config.schema import meta
 from quadsim.errors import ConfigError, did_you_mean
 from quadsim.sinks.sweep_labels import metric_label, parameter_label
 
-__all__ = ["ABORT_COLUMN", "MapPanel", "MapSpec", "check_map", "map_panels", "plot_map"]
+__all__ = [
+    "ABORT_COLUMN",
+    "RECONTACTS_COLUMN",
+    "MapPanel",
+    "MapSpec",
+    "check_map",
+    "map_panels",
+    "plot_map",
+]
 
 ABORT_COLUMN = "metric.takeoff.abort"
 """Row column naming how a take-off aborted (empty or None: it did not)."""
+RECONTACTS_COLUMN = "metric.takeoff.recontacts"
+"""Row column counting deck re-contacts after lift-off."""
 _POOLED = ("param.seed", "param.controller.name")
 _DPI = 110
 
@@ -100,6 +112,14 @@ def _met(row: Mapping[str, Any], verdict: str) -> bool:
     return row.get("status") == "ok" and row.get(f"metric.{verdict}") in (True, "True")
 
 
+def _abort(row: Mapping[str, Any]) -> str:
+    """How the row's take-off aborted (module docstring), or ``""``."""
+    abort = _text(row.get(ABORT_COLUMN))
+    if abort and float(row.get(RECONTACTS_COLUMN) or 0) > 0:
+        return f"{abort}, bounced"
+    return abort
+
+
 def map_panels(
     rows: Sequence[Mapping[str, Any]], spec: MapSpec
 ) -> tuple[list[str], list[str], dict[tuple[str, str], MapPanel]]:
@@ -125,7 +145,7 @@ def map_panels(
         for (i, j), members in panel.items():
             runs[i, j] = len(members)
             rate[i, j] = sum(_met(r, spec.verdict) for r in members) / len(members)
-            aborts = [_text(r.get(ABORT_COLUMN)) for r in members if r.get(ABORT_COLUMN)]
+            aborts = [a for a in map(_abort, members) if a]
             if aborts:
                 top = max(dict.fromkeys(aborts), key=aborts.count)
                 if 2 * aborts.count(top) >= len(members):
@@ -165,7 +185,7 @@ def plot_map(rows: Sequence[Mapping[str, Any]], out: Path, spec: MapSpec) -> Pat
     xs, ys, panels = map_panels(rows, spec)
     controllers = list(dict.fromkeys(c for c, _ in panels))
     facets = list(dict.fromkeys(f for _, f in panels))
-    width = 1.2 + 0.62 * len(xs)
+    width = 1.2 + 0.72 * len(xs)
     height = 1.0 + 0.5 * len(ys)
     fig, axes = plt.subplots(
         len(controllers),
@@ -196,9 +216,11 @@ def plot_map(rows: Sequence[Mapping[str, Any]], out: Path, spec: MapSpec) -> Pat
             for (i, j), rate in np.ndenumerate(panel.rate):
                 if math.isfinite(rate):
                     text = f"{rate:.2f}" + (f"\n{panel.abort[i, j]}" if panel.abort[i, j] else "")
-                    ax.text(j, i, text, ha="center", va="center", fontsize=7)
+                    ax.text(j, i, text, ha="center", va="center", fontsize=6.5)
             ax.set_title(" ".join(p for p in (controller, facet) if p), fontsize=9)
-            ax.set_xticks(range(len(xs)), xs, rotation=90 if len(spec.x) > 1 else 0, fontsize=7)
+            ax.set_xticks(
+                range(len(xs)), xs, rotation=90 if max(map(len, xs)) > 7 else 0, fontsize=7
+            )
             ax.set_yticks(range(len(ys)), ys, fontsize=7)
     x_name = " / ".join(parameter_label(k) for k in spec.x)
     for ax in axes[-1]:

@@ -20,24 +20,25 @@ ROLL, GUST, MODE = "deck.roll_deg", "disturbances.0.force.1", "controller.overri
 
 
 def _outcome(controller: str, mode: str, roll: float, gust: float, seed: int) -> tuple:
-    """(status, goal met, abort) of the synthetic table.
+    """(status, goal met, abort, re-contacts) of the synthetic table.
 
     pivot: meets the goal at roll 0; at 20 deg aborts ``slid`` on every seed with the -3 N
-    gust, and with +3 N aborts ``cannot_level`` on seed 0 only (seed 1 meets the goal).
+    gust (pid: after a lift-off, re-contacting the deck), and with +3 N aborts
+    ``cannot_level`` on seed 0 only (seed 1 meets the goal).
     normal: never meets it at 20 deg (no abort); at 0 deg ladrc meets it, pid diverges on
     seed 1 with +3 N.
     """
     if mode == "pivot":
         if roll == 0.0:
-            return "ok", True, None
+            return "ok", True, None, 0
         if gust < 0.0:
-            return "ok", False, "slid"
-        return ("ok", False, "cannot_level") if seed == 0 else ("ok", True, None)
+            return "ok", False, "slid", 3 if controller == "pid" else 0
+        return ("ok", False, "cannot_level", 0) if seed == 0 else ("ok", True, None, 0)
     if roll == 20.0:
-        return "ok", False, None
+        return "ok", False, None, 1
     if controller == "pid" and gust > 0.0 and seed == 1:
-        return "diverged", True, None  # a verdict without status ok does not count
-    return "ok", True, None
+        return "diverged", True, None, 0  # a verdict without status ok does not count
+    return "ok", True, None, 0
 
 
 def _rows() -> list[dict[str, str]]:
@@ -46,7 +47,7 @@ def _rows() -> list[dict[str, str]]:
         ("ladrc", "pid"), (0, 1), (0.0, 20.0), (3.0, -3.0), ("normal", "pivot")
     )
     for i, (controller, seed, roll, gust, mode) in enumerate(grid):
-        status, met, abort = _outcome(controller, mode, roll, gust, seed)
+        status, met, abort, recontacts = _outcome(controller, mode, roll, gust, seed)
         rows.append(
             {
                 "case_id": f"c{i}",
@@ -60,6 +61,7 @@ def _rows() -> list[dict[str, str]]:
                 f"param.{MODE}": mode,
                 "metric.takeoff.slope_goal": str(met),
                 "metric.takeoff.abort": abort or "",
+                "metric.takeoff.recontacts": str(recontacts),
             }
         )
     return rows
@@ -77,7 +79,8 @@ def test_cells_count_the_runs_meeting_the_goal_and_the_dominant_abort() -> None:
     assert pivot.abort.tolist() == [["", "slid 2/2"], ["", "cannot_level 1/2"]]  # half: named
     normal = panels[("pid", "mode=normal")]
     np.testing.assert_array_equal(normal.rate, [[1.0, 0.0], [0.5, 0.0]])  # diverged: not met
-    assert not normal.abort.any()
+    assert not normal.abort.any()  # re-contacts without an abort are no abort
+    assert panels[("pid", "mode=pivot")].abort[0, 1] == "slid, bounced 2/2"
 
 
 def test_linked_x_keys_make_one_column_per_combination_in_table_order() -> None:
