@@ -53,6 +53,8 @@ _SETTLE_WAIT = 4.0
 RECORDING_NAME = "run.rrd"
 CAMERAS = ("track", "chase", "deck", "fixed", "free")
 """``quadsim.sinks.video.CAMERAS``, repeated here so the parser needs no MuJoCo import."""
+VIEW_DEFAULTS = {"azimuth": 160.0, "elevation": -28.0, "distance": 4.0}
+"""deg, deg, m: ``VideoOptions``' view defaults, repeated for the same reason."""
 CAMERA_HELP = {
     "track": "follows vehicle, reference and deck together, all kept in frame (default)",
     "chase": "behind the vehicle, following its centre of mass",
@@ -116,6 +118,25 @@ def _add_video_options(parser: argparse.ArgumentParser) -> None:
         default=None,
         help="draw shadows (default: on with a GPU driver, off with software OpenGL, where "
         "they halve the frame rate)",
+    )
+    g.add_argument(
+        "--azimuth",
+        type=float,
+        default=VIEW_DEFAULTS["azimuth"],
+        help="view direction of the track, free and fixed cameras, deg about world z "
+        "(default %(default)g; 0 looks along +x, 90 along +y)",
+    )
+    g.add_argument(
+        "--elevation",
+        type=float,
+        default=VIEW_DEFAULTS["elevation"],
+        help="view elevation of those cameras, deg (default %(default)g; negative: from above)",
+    )
+    g.add_argument(
+        "--distance",
+        type=_positive,
+        default=VIEW_DEFAULTS["distance"],
+        help="m from the vehicle of the free camera (default %(default)g)",
     )
     g.add_argument("--no-overlay", action="store_true", help="no time/status text")
     g.add_argument(
@@ -197,6 +218,9 @@ def _video_options(args: argparse.Namespace) -> VideoOptions:
         shadows=args.shadows,
         overlay=not args.no_overlay,
         marks=not args.no_marks,
+        azimuth=args.azimuth,
+        elevation=args.elevation,
+        distance=args.distance,
     )
 
 

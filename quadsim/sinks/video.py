@@ -135,6 +135,11 @@ class VideoOptions:
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0.0):
                 raise ConfigError(f"video {name} must be > 0, got {value}")
+        if not (math.isfinite(self.azimuth) and -90.0 < self.elevation < 90.0):
+            raise ConfigError(
+                f"video view must have a finite azimuth and -90 < elevation < 90 deg, got "
+                f"azimuth {self.azimuth}, elevation {self.elevation}"
+            )
         if self.t_start < 0.0 or (self.t_end is not None and self.t_end < self.t_start):
             raise ConfigError(
                 f"video time window must satisfy 0 <= t_start <= t_end, got "
