@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -33,3 +34,16 @@ class ConstantThrust:
 def constant_thrust() -> type[ConstantThrust]:
     """The :class:`ConstantThrust` class (``constant_thrust([1.02] * 4)``)."""
     return ConstantThrust
+
+
+@pytest.fixture
+def run_dir(tmp_path: Path) -> Path:
+    """The folder of a finished 0.3 s hover at 1.05 x the hover thrust (no deck)."""
+    from quadsim.config.scenario import load_scenario
+    from quadsim.sim.run import run_one
+    from quadsim.sinks.outputs import write_run
+
+    document = {"name": "render_test", "duration": 0.3, "controller": {"rate": 1000.0}}
+    scenario, document = load_scenario(document)
+    write_run(run_one(scenario, ConstantThrust([1.05] * 4)), document, tmp_path)
+    return tmp_path

@@ -9,20 +9,9 @@ from PIL import Image
 
 from quadsim.cli.main import main
 from quadsim.cli.sinks import CAMERA_HELP, CAMERAS
-from quadsim.config.scenario import load_scenario
-from quadsim.sim.run import run_one
 from quadsim.sinks import video
-from quadsim.sinks.outputs import write_run
 
 SMALL = ["--width", "160", "--height", "120", "--fps", "10", "--quiet", "--no-shadows"]
-
-
-@pytest.fixture
-def run_dir(tmp_path: Path, constant_thrust) -> Path:
-    document = {"name": "render_test", "duration": 0.3, "controller": {"rate": 1000.0}}
-    scenario, document = load_scenario(document)
-    write_run(run_one(scenario, constant_thrust([1.05] * 4)), document, tmp_path)
-    return tmp_path
 
 
 def test_cli_cameras_are_the_renderer_cameras() -> None:

@@ -12,22 +12,11 @@ from PIL import Image
 
 from quadsim.cli.main import main
 from quadsim.cli.sinks import VIEW_DEFAULTS, load_run
-from quadsim.config.scenario import load_scenario
 from quadsim.errors import ConfigError
-from quadsim.sim.run import run_one
 from quadsim.sinks import video
-from quadsim.sinks.outputs import write_run
 
 SMALL = ["--width", "160", "--height", "120", "--quiet", "--no-shadows"]
 VIEW = {"azimuth": 90.0, "elevation": -20.0, "distance": 2.0}
-
-
-@pytest.fixture
-def run_dir(tmp_path: Path, constant_thrust) -> Path:
-    document = {"name": "view_test", "duration": 0.3, "controller": {"rate": 1000.0}}
-    scenario, document = load_scenario(document)
-    write_run(run_one(scenario, constant_thrust([1.05] * 4)), document, tmp_path)
-    return tmp_path
 
 
 def test_cli_view_defaults_are_the_renderer_defaults() -> None:
