@@ -183,53 +183,37 @@ def plot_map(rows: Sequence[Mapping[str, Any]], out: Path, spec: MapSpec) -> Pat
     import matplotlib.pyplot as plt
 
     xs, ys, panels = map_panels(rows, spec)
-    controllers = list(dict.fromkeys(c for c, _ in panels))
-    facets = list(dict.fromkeys(f for _, f in panels))
-    width = 1.2 + 0.72 * len(xs)
-    height = 1.0 + 0.5 * len(ys)
     fig, axes = plt.subplots(
-        len(controllers),
-        len(facets),
-        figsize=(width * len(facets) + 1.2, height * len(controllers) + 0.8),
+        len(panels),
+        1,
+        figsize=(1.6 + 0.62 * len(xs), 0.8 + (0.9 + 0.5 * len(ys)) * len(panels)),
         squeeze=False,
-        sharex=True,
-        sharey=True,
         layout="constrained",
     )
     cmap = matplotlib.colormaps["RdYlGn"].with_extremes(bad="#dddddd")
-    image = None
-    for r, controller in enumerate(controllers):
-        for c, facet in enumerate(facets):
-            ax = axes[r, c]
-            panel = panels.get((controller, facet))
-            if panel is None:
-                ax.set_axis_off()
-                continue
-            image = ax.imshow(
-                np.ma.masked_invalid(panel.rate),
-                origin="lower",
-                cmap=cmap,
-                vmin=0.0,
-                vmax=1.0,
-                aspect="auto",
-            )
-            for (i, j), rate in np.ndenumerate(panel.rate):
-                if math.isfinite(rate):
-                    text = f"{rate:.2f}" + (f"\n{panel.abort[i, j]}" if panel.abort[i, j] else "")
-                    ax.text(j, i, text, ha="center", va="center", fontsize=6.5)
-            ax.set_title(" ".join(p for p in (controller, facet) if p), fontsize=9)
-            ax.set_xticks(
-                range(len(xs)), xs, rotation=90 if max(map(len, xs)) > 7 else 0, fontsize=7
-            )
-            ax.set_yticks(range(len(ys)), ys, fontsize=7)
-    x_name = " / ".join(parameter_label(k) for k in spec.x)
-    for ax in axes[-1]:
-        ax.set_xlabel(x_name, fontsize=8)
-    for ax in axes[:, 0]:
-        ax.set_ylabel(parameter_label(spec.y), fontsize=8)
-    if image is not None:
-        bar = fig.colorbar(image, ax=axes, shrink=0.8)
-        bar.set_label(f"rate of {metric_label(spec.verdict)} (status ok)", fontsize=8)
+    turn = 90 if max(map(len, xs)) > 7 else 0
+    for ax, ((controller, facet), panel) in zip(axes[:, 0], panels.items(), strict=True):
+        image = ax.imshow(
+            np.ma.masked_invalid(panel.rate),
+            origin="lower",
+            cmap=cmap,
+            vmin=0.0,
+            vmax=1.0,
+            aspect="auto",
+        )
+        for (i, j), rate in np.ndenumerate(panel.rate):
+            if math.isfinite(rate):
+                abort = panel.abort[i, j].replace(", ", ",\n").replace(" ", "\n")
+                text = f"{rate:.2f}" + (f"\n{abort}" if abort else "")
+                ink = "white" if not 0.2 <= rate <= 0.85 else "black"  # on dark red, dark green
+                ax.text(j, i, text, ha="center", va="center", fontsize=6, color=ink, linespacing=1)
+        ax.set_title(", ".join(p for p in (controller, facet) if p), fontsize=9)
+        ax.set_xticks(range(len(xs)), xs, rotation=turn, fontsize=7)
+        ax.set_yticks(range(len(ys)), ys, fontsize=7)
+        ax.set_ylabel(parameter_label(spec.y), fontsize=7)
+    axes[-1, 0].set_xlabel(" / ".join(parameter_label(k) for k in spec.x), fontsize=8)
+    bar = fig.colorbar(image, ax=axes, shrink=0.6, aspect=40)
+    bar.set_label(f"rate of {metric_label(spec.verdict)} (status ok)", fontsize=8)
     seeds = len({_text(r.get("param.seed")) for r in rows})
     fig.suptitle(
         f"{spec.name}: {len(rows)} runs, {seeds} seed(s) pooled per cell\n"
