@@ -4,8 +4,9 @@
 #   docs/make_images.sh            # uses `quadsim` on PATH
 #   QUADSIM=.venv/bin/quadsim docs/make_images.sh
 #
-# About 10 minutes on 2 CPU cores (the two sweeps are most of it). The rerun screenshot needs
-# a Vulkan driver (Debian: mesa-vulkan-drivers libvulkan1) and is skipped without one.
+# About 15 minutes on 2 CPU cores (the three sweeps are most of it; the 810-case slope
+# take-off sweep about 7 CPU-minutes). The rerun screenshot needs a Vulkan driver (Debian:
+# mesa-vulkan-drivers libvulkan1) and is skipped without one.
 set -euo pipefail
 quadsim="${QUADSIM:-quadsim}"
 python="${PYTHON:-$(dirname "$(command -v "$quadsim")")/python}"  # the same environment
@@ -13,6 +14,8 @@ run=runs/readme/tilted_deck
 offshore=runs/readme/offshore_deck
 sweep=runs/readme/gust_strength
 landing=runs/readme/landing_sea_state
+pivot=runs/readme/pivot_slope
+slope=runs/readme/slope_takeoff
 images=docs/images
 mkdir -p "$images"
 
@@ -49,6 +52,19 @@ cp "$sweep/sweep_disturbances.0.force.1.png" "$images/sweep_gust_strength.png"
 "$quadsim" sweep scenarios/sweeps/landing_sea_state.yaml --batch 16 --quiet --out "$landing"
 "$quadsim" plot-sweep "$landing" --metric landing.touchdown_speed_m_s
 cp "$landing/sweep_deck.motion.heave.0.amplitude.png" "$images/sweep_landing_heave.png"
+
+# the pivot take-off on a 15 deg roll slope, mid-pivot (roll 6.5 deg of 15), seen along -x
+"$quadsim" scenario slope_deck --controller rbf-adrc --seed 21 --duration 3 --quiet \
+    --set deck.roll_deg=15 --set controller.overrides.takeoff.mode=pivot --overwrite --out "$pivot"
+"$quadsim" render "$pivot" --still 1.45 --camera free --azimuth 180 --elevation -6 \
+    --distance 1.8 --width 960 --height 540 --overwrite --out "$images/pivot_still.png"
+
+# a fresh folder: a sweep resumes finished cases by scenario, and would keep rows flown by
+# an earlier controller; exit status 1 only says that some case diverged or crashed
+rm -rf "$slope"
+"$quadsim" sweep scenarios/sweeps/slope_takeoff.yaml --workers 2 --quiet --out "$slope" \
+    || [ $? -eq 1 ]
+cp "$slope/slope_clean_map.png" "$images/slope_clean_map.png"
 
 "$quadsim" view "$run" --screenshot "$images/rerun_layout.png" --at 1.6 \
     || echo "make_images: rerun screenshot skipped (no Vulkan driver); kept the old one" >&2

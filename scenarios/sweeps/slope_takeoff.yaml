@@ -4,7 +4,8 @@
 # to the deck (takeoff.mode normal) and with the slope pivot (pivot), for LADRC, AP-ADRC and
 # RBF-ADRC on seeds the tuning did not use (it used 0-19).
 # Run:  quadsim sweep scenarios/sweeps/slope_takeoff.yaml --workers 2
-#       (810 cases of 6 s, about 15 min on 2 cores; --shard i/n splits them)
+#       (810 cases of 6 s, about 7.5 CPU-minutes; --shard i/n splits them; remove
+#       runs/sweeps/slope_takeoff first after a controller change: finished cases resume)
 # It writes slope_clean_map.png: the rate of runs meeting the slope take-off goal
 # (metric takeoff.slope_goal) over slope x gust, per controller and mode (docs/sweeps.md).
 # Judge single runs with takeoff.slope_goal_problems, takeoff.foot_slip_m, takeoff.drift_m,
