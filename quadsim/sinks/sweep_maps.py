@@ -155,7 +155,7 @@ def map_panels(
 
 
 def check_map(rows: Sequence[Mapping[str, Any]], spec: MapSpec, source: str) -> None:
-    """ConfigError unless every key of ``spec`` is a varied parameter and its verdict a
+    """ConfigError unless every key of ``spec`` is a parameter column and its verdict a
     metric column of ``rows``."""
     params = [k.removeprefix("param.") for k in rows[0] if k.startswith("param.")]
     for key in (*spec.x, spec.y):
