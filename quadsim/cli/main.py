@@ -192,8 +192,8 @@ def _takeoff_verdict(out_dir: Path) -> str:
         )
         return f"not clean: {t['problems']}\n{criteria}"
     return (
-        f"clean: slip {1000 * t['slip_m']:.1f} mm, level {t['time_to_level_s']:.2f} s and "
-        f"hover {t['time_to_hover_s']:.2f} s after lift-off"
+        f"clean: foot slip {1000 * t['foot_slip_m']:.1f} mm, level {t['time_to_level_s']:.2f} s "
+        f"and hover {t['time_to_hover_s']:.2f} s after lift-off"
     )
 
 
