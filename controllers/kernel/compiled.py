@@ -153,6 +153,18 @@ class CompiledCascade:
         return self._forces_view
 
     @property
+    def kernel_arrays(
+        self,
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """The arrays :meth:`step` passes to ``controllers.kernel.cascade.step`` after
+        ``(t, meas, ref)``: parameters ``P`` (N, .) float64, state ``S`` (N, .) float64,
+        integer state ``F`` (N, .) int64, and the writable forces (N, 4) and internals
+        (N, K) buffers the kernel fills (:meth:`step`'s and :attr:`internals_view`'s
+        memory). For a compiled caller that steps the cascade itself; the arrays are the
+        live ones (no copy), so calling ``cascade.step`` on them is :meth:`step`."""
+        return self._P, self._S, self._F, self._forces, self._internals
+
+    @property
     def internals_view(self) -> np.ndarray:
         """Read-only (N, K) internals of the last :meth:`step` / :meth:`reset`, no copy."""
         return self._internals_view
