@@ -28,7 +28,9 @@ The controller is never told: its observers see the fault only through the plant
 =================  =======================================================================
 
 Faults are deterministic; the "last value" memory lives in a :class:`FaultState` made
-fresh for every run.
+fresh for every run. The two functions are the definitions (and the tests' reference); the
+simulator runs them compiled on packed arrays, :mod:`quadsim.physics.fault_kernels`, through
+:class:`FaultBank`, the same floats on the loop's Python and compiled paths.
 """
 
 from __future__ import annotations
@@ -43,6 +45,7 @@ from numpy.typing import ArrayLike
 
 from controllers.interface import Measurement
 from quadsim.config.schema import meta
+from quadsim.physics import fault_kernels as fk
 from quadsim.physics.conventions import wrap_angle
 
 __all__ = [
@@ -69,17 +72,25 @@ _MAX_BIAS_ANGLE_DEG = 180.0
 """deg, largest allowed attitude bias per axis."""
 
 
-def _check_window(start: float, end: float | None) -> None:
-    if end is not None and end <= start:
-        raise ValueError(f"'end' ({end} s) must be after 'start' ({start} s)")
+class _Window:
+    """The time window ``start <= t < end`` (``end`` None: to the end of the run) every
+    fault entry has: its check and :meth:`active`. A method-only base of the dataclasses
+    below (each declares ``start`` and ``end`` as fields in its own order)."""
 
+    start: float
+    end: float | None
 
-def _active(start: float, end: float | None, t: float) -> bool:
-    return start <= t and (end is None or t < end)
+    def __post_init__(self) -> None:
+        if self.end is not None and self.end <= self.start:
+            raise ValueError(f"'end' ({self.end} s) must be after 'start' ({self.start} s)")
+
+    def active(self, t: float) -> bool:
+        """Whether the fault acts at time ``t`` (s)."""
+        return self.start <= t and (self.end is None or t < self.end)
 
 
 @dataclass(frozen=True)
-class RotorLoss:
+class RotorLoss(_Window):
     """Rotor ``rotor`` (1..4, numbering of ``controllers.vehicle``) loses a share of thrust.
 
     In the window the rotor delivers ``(1 - fraction)`` times its command after the
@@ -96,16 +107,9 @@ class RotorLoss:
     fraction: float = field(default=1.0, metadata=meta("", ge=0.0, le=1.0))
     """Share of the thrust lost, 0..1."""
 
-    def __post_init__(self) -> None:
-        _check_window(self.start, self.end)
-
-    def active(self, t: float) -> bool:
-        """Whether the fault acts at time ``t`` (s)."""
-        return _active(self.start, self.end, t)
-
 
 @dataclass(frozen=True)
-class RotorStuck:
+class RotorStuck(_Window):
     """Rotor ``rotor`` (1..4) holds the force it produced at ``start`` until ``end``.
 
     "Produced" is MuJoCo's actuator force at the first control step of the window (after
@@ -118,16 +122,9 @@ class RotorStuck:
     start: float = field(metadata=meta("s", ge=0))
     end: float | None = field(default=None, metadata=meta("s", ge=0))
 
-    def __post_init__(self) -> None:
-        _check_window(self.start, self.end)
-
-    def active(self, t: float) -> bool:
-        """Whether the fault acts at time ``t`` (s)."""
-        return _active(self.start, self.end, t)
-
 
 @dataclass(frozen=True)
-class SensorDropout:
+class SensorDropout(_Window):
     """The listed measurement channels freeze at the last value the controller saw.
 
     During ``start <= t < end`` the controller keeps receiving the value of its last sample
@@ -142,20 +139,16 @@ class SensorDropout:
     )
 
     def __post_init__(self) -> None:
-        _check_window(self.start, self.end)
+        super().__post_init__()
         if not self.channels or len(set(self.channels)) != len(self.channels):
             raise ValueError(
                 f"'channels' must list distinct channels out of {', '.join(_SENSOR_CHANNELS)}, "
                 f"got {list(self.channels)}"
             )
 
-    def active(self, t: float) -> bool:
-        """Whether the fault acts at time ``t`` (s)."""
-        return _active(self.start, self.end, t)
-
 
 @dataclass(frozen=True)
-class SensorBias:
+class SensorBias(_Window):
     """A constant offset added to the measured position and Euler angles from ``start``.
 
     Velocities and rates are unaffected (a constant offset has no derivative). The biased
@@ -170,7 +163,7 @@ class SensorBias:
     """(3,) deg, added to (roll, pitch, yaw)."""
 
     def __post_init__(self) -> None:
-        _check_window(self.start, self.end)
+        super().__post_init__()
         if max(abs(v) for v in self.position) > _MAX_BIAS_POSITION:
             raise ValueError(
                 f"'position' bias must be within +-{_MAX_BIAS_POSITION:g} m per axis, "
@@ -181,10 +174,6 @@ class SensorBias:
                 f"'attitude_deg' bias must be within +-{_MAX_BIAS_ANGLE_DEG:g} deg per axis, "
                 f"got {list(self.attitude_deg)}"
             )
-
-    def active(self, t: float) -> bool:
-        """Whether the fault acts at time ``t`` (s)."""
-        return _active(self.start, self.end, t)
 
 
 FAULTS: dict[str, type] = {
@@ -321,9 +310,10 @@ def apply_sensor_faults(
 
 
 class FaultBank:
-    """The faults of N worlds on the packed rows of the controller contract: a
-    :class:`FaultState` per world and the two functions above applied to the rows of the
-    worlds that have faults (the others pass through untouched).
+    """The faults of N worlds as the arrays of :mod:`quadsim.physics.fault_kernels`, and
+    the two compiled kernels applied to the packed rows of the controller contract (the
+    worlds without faults pass through untouched). The same arrays serve the loop's
+    Python path (:meth:`sense`, :meth:`actuate`) and its compiled path (:attr:`arrays`).
 
     Parameters
     ----------
@@ -331,40 +321,74 @@ class FaultBank:
         Each world's scenario fault entries.
     thrust_limits:
         Each world's (low, high) per-rotor thrust, N.
+    actuators:
+        (4,) the actuator ids of rotors 1..4 (columns of ``data.actuator_force``).
     """
 
     def __init__(
-        self, faults: Sequence[tuple[object, ...]], thrust_limits: Sequence[tuple[float, float]]
+        self,
+        faults: Sequence[tuple[object, ...]],
+        thrust_limits: Sequence[tuple[float, float]],
+        actuators: np.ndarray,
     ):
         self.faults = tuple(faults)
-        self.states = [FaultState(thrust_limits=lim) for lim in thrust_limits]
         self.worlds = [i for i, f in enumerate(self.faults) if f]
         """Indices of the worlds with any fault."""
+        n = len(self.faults)
+        width = max([1, *(len(f) for f in self.faults)])
+        self.table = np.zeros((n, width, fk.FAULT_WIDTH))
+        """(N, M, FAULT_WIDTH) the entries (``fault_kernels.K_*`` columns)."""
+        for i, entries in enumerate(self.faults):
+            for m, f in enumerate(entries):
+                self.table[i, m] = _row(f)
+        self.held = np.zeros((n, width, 2))
+        self.last = np.zeros((n, fk.LAST_WIDTH))
+        self.limits = np.array(thrust_limits, dtype=float).reshape(n, 2)
+        self.actuators = np.ascontiguousarray(actuators, dtype=np.int64)
+        self.forces = np.zeros((n, 4))
+        self._forces_view = self.forces.view()
+        self._forces_view.flags.writeable = False
+
+    @property
+    def arrays(self) -> tuple[np.ndarray, ...]:
+        """(table, last, held, limits, forces, actuators): what
+        :func:`quadsim.sim.compiled_loop.run_periods` passes to the two kernels (``forces``
+        the buffer :func:`fault_kernels.actuate` writes)."""
+        return self.table, self.last, self.held, self.limits, self.forces, self.actuators
 
     def sense(self, t: float, measured: np.ndarray) -> None:
-        """Sensor faults at ``t`` on the (N, 15) rows, in place."""
-        for i in self.worlds:
-            row = measured[i]
-            m = Measurement(
-                position=row[0:3].copy(),
-                velocity=row[3:6].copy(),
-                euler=row[6:9].copy(),
-                euler_rates=row[9:12].copy(),
-                body_rates=row[12:15].copy(),
-            )
-            out = apply_sensor_faults(self.faults[i], t, m, self.states[i])
-            row[:] = np.concatenate(
-                [out.position, out.velocity, out.euler, out.euler_rates, out.body_rates]
-            )
+        """Sensor faults at ``t`` on the (N, 15) rows, in place (:func:`fault_kernels.sense`)."""
+        fk.sense(t, measured, self.table, self.last)
 
-    def actuate(self, t: float, command: np.ndarray, produced: np.ndarray) -> np.ndarray:
-        """The (N, 4) forces to write for the commands (N, 4) at ``t``; ``produced`` (N, 4)
-        the forces of the last physics step (what a stuck rotor holds)."""
-        if not self.worlds:
-            return command
-        out = command.copy()
-        for i in self.worlds:
-            out[i] = apply_actuator_faults(
-                self.faults[i], t, command[i], self.states[i], produced=produced[i]
-            )
-        return out
+    def actuate(self, t: float, command: np.ndarray, actuator_force: np.ndarray) -> np.ndarray:
+        """The (N, 4) forces to write for the commands (N, 4) at ``t``
+        (:func:`fault_kernels.actuate`); ``actuator_force`` (N, nu) is the plant's
+        ``data.actuator_force`` after the last physics step (what a stuck rotor holds).
+        A read-only view of one buffer, overwritten by the next call."""
+        fk.actuate(
+            t, command, self.forces, actuator_force, self.actuators, self.table, self.held,
+            self.limits,
+        )  # fmt: skip
+        return self._forces_view
+
+
+def _row(fault: object) -> np.ndarray:
+    """One entry as its (FAULT_WIDTH,) ``fault_kernels`` row."""
+    row = np.zeros(fk.FAULT_WIDTH)
+    row[fk.K_START] = fault.start
+    row[fk.K_END] = math.inf if fault.end is None else fault.end
+    if isinstance(fault, RotorLoss | RotorStuck):
+        row[fk.K_KIND] = fk.LOSS if isinstance(fault, RotorLoss) else fk.STUCK
+        row[fk.K_ROTOR] = fault.rotor - 1
+        row[fk.K_FRACTION] = fault.fraction if isinstance(fault, RotorLoss) else 0.0
+    elif isinstance(fault, SensorDropout):
+        row[fk.K_KIND] = fk.DROPOUT
+        for c, name in enumerate(_SENSOR_CHANNELS):
+            row[fk.K_CHANNELS + c] = name in fault.channels
+    elif isinstance(fault, SensorBias):
+        row[fk.K_KIND] = fk.BIAS
+        row[fk.K_POSITION : fk.K_POSITION + 3] = fault.position
+        row[fk.K_ATTITUDE : fk.K_ATTITUDE + 3] = np.radians(fault.attitude_deg)
+    else:
+        raise TypeError(f"not a fault entry: {fault!r}")
+    return row

@@ -5,19 +5,21 @@ Python: :func:`kernels.observe`, the compiled cascade's ``step``
 (``controllers.kernel.cascade.step``), :func:`kernels.act`, then per physics step
 ``mj_step`` and :func:`kernels.after_step`, calling those same compiled functions, so a run
 comes out bit for bit the same. ``mj_step`` is called at its address in the MuJoCo library
-(:func:`mj_step_address`) on the ``MjModel``/``MjData`` addresses of the one world.
+(:func:`mj_step_address`) on the ``MjModel``/``MjData`` addresses of the one world. The
+sensor and actuator faults are :mod:`quadsim.physics.fault_kernels` on both paths.
 
 It returns to Python at the end of the requested periods (a table or noise chunk), and
 after any period whose :func:`kernels.act` or health checks report something (a stopped
 world, a failure), leaving the rest of that period to the loop. It covers N = 1 on one
-``MjData`` with the compiled cascade, no faults and the ground effect in the kernel
-(:attr:`quadsim.sim.plant.Plant.analytic`); every other run takes the loop's Python path.
+``MjData`` with the compiled cascade and the ground effect in the kernel
+(:attr:`quadsim.sim.plant.Plant.analytic`), faults or none; every other run takes the
+loop's Python path (``quadsim.sim.loop._compiled_arrays`` lists the cases).
 A MuJoCo *error* (not a warning) inside ``mj_step`` ends the process here instead of
 raising ``mujoco.FatalError``.
 
 The cache of :func:`run_periods` lives in a folder named by a hash of this file,
-:data:`quadsim.physics.kernels.SOURCES` and the controller kernel's cache folder (numba keys a
-cached function on its own file only).
+:mod:`quadsim.physics.fault_kernels`, :data:`quadsim.physics.kernels.SOURCES` and the
+controller kernel's cache folder (numba keys a cached function on its own file only).
 """
 
 from __future__ import annotations
@@ -38,7 +40,7 @@ from numba.extending import intrinsic
 from controllers.kernel import cascade
 from controllers.kernel.jit import CACHE_DIR as CONTROLLER_CACHE
 from controllers.kernel.jit import cache_root
-from quadsim.physics import kernels
+from quadsim.physics import fault_kernels, kernels
 
 __all__ = ["mj_step_address", "run_periods"]
 
@@ -47,7 +49,7 @@ _HERE = Path(__file__).resolve()
 
 def _cache_dir() -> Path:
     digest = hashlib.sha256(CONTROLLER_CACHE.name.encode())
-    for path in (_HERE, *kernels.SOURCES):
+    for path in (_HERE, Path(fault_kernels.__file__).resolve(), *kernels.SOURCES):
         digest.update(path.read_bytes())
     return cache_root(_HERE.parent, os.environ) / f"periods-{digest.hexdigest()[:16]}"
 
@@ -95,6 +97,7 @@ def run_periods(
     mujoco_ptrs: tuple,
     warning: np.ndarray,
     controller: tuple,
+    faults: tuple,
     observed: tuple,
     physics: tuple,
     plant: tuple,
@@ -106,7 +109,9 @@ def run_periods(
     telemetry ``every``); ``noise`` = (samples (N, J, 15), first row, rows per period);
     ``mujoco_ptrs`` = (``mj_step``, ``MjModel``, ``MjData`` addresses); ``warning`` the
     world's ``data.warning.number``; ``controller`` = (P, S, F, forces, internals) of the
-    compiled cascade and the internals to record; ``observed`` = (truth, measured,
+    compiled cascade and the internals to record; ``faults`` = (table, last, held, limits,
+    forces, actuators) of :mod:`quadsim.physics.fault_kernels` (``forces`` the buffer of the
+    forces the actuators get); ``observed`` = (truth, measured,
     reference); ``physics`` = (qpos, qvel, ctrl, qfrc_applied, xfrc_applied, M,
     actuator_force, qfrc_constraint); ``plant`` = (tables, reference table, index, params,
     state, flags, alive, periods, surfaces, site_pos, no warning (N,), warned (N,)); ``record``
@@ -120,6 +125,7 @@ def run_periods(
     samples, j0, stride = noise
     step_fn, model, data = mujoco_ptrs
     P, S, F, forces, internals, recorded = controller
+    fault_table, fault_last, fault_held, limits, applied, actuators = faults
     truth, measured, reference = observed
     qpos, qvel, ctrl, qfrc_applied, xfrc_applied, mass, actuator_force, constraint = physics
     table, ref_table, index, params, state, flags, alive, periods, surfaces, site_pos = plant[:10]
@@ -132,10 +138,14 @@ def run_periods(
             ref_table, reference,
         )  # fmt: skip
         t = k * dt
+        fault_kernels.sense(t, measured, fault_table, fault_last)
         cascade.step(t, measured, reference, P, S, F, forces, internals)
+        fault_kernels.actuate(
+            t, forces, applied, actuator_force, actuators, fault_table, fault_held, limits
+        )
         r = k // every if k % every == 0 else -1
         out = kernels.act(
-            k, t, kk, r, forces, forces, recorded, truth, measured, reference, qpos, qvel,
+            k, t, kk, r, forces, applied, recorded, truth, measured, reference, qpos, qvel,
             ctrl, qfrc_applied, xfrc_applied, mass, actuator_force, table, index, params,
             state, flags, alive, periods, surfaces, site_pos, rows, times, airborne,
             rows_internals,

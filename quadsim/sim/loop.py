@@ -91,7 +91,9 @@ class Loop:
             [Sensors(s.sensors, seeding.stream(s.seed, seeding.SENSORS)) for s in scenarios]
         )
         self.faults = FaultBank(
-            [s.faults for s in scenarios], [thrust_limits(s) for s in scenarios]
+            [s.faults for s in scenarios],
+            [thrust_limits(s) for s in scenarios],
+            self.plant.actuators,
         )
         internal_names = () if controller is None else tuple(controller.internal_names)
         self.recorder = Recorder(self.plant.n_steps, internal_names, telemetry)
@@ -116,6 +118,13 @@ class Loop:
         self._running_until = int(self.plant.n_steps.max())
         self._compiled = _compiled_arrays(self)
         """The compiled cascade's arrays when :meth:`run` takes the compiled path."""
+
+    @property
+    def compiled_path(self) -> bool:
+        """Whether :meth:`run` hands chunks of periods to one compiled call
+        (:mod:`quadsim.sim.compiled_loop`) rather than stepping each period from Python;
+        :func:`_compiled_arrays` says which runs do. Both give the same floats."""
+        return self._compiled is not None
 
     @property
     def world(self) -> World | None:
@@ -153,7 +162,7 @@ class Loop:
             command = self._checked = _kernel_array(command)
         forces = command
         if self.faults.worlds:
-            forces = _kernel_array(self.faults.actuate(t, command, plant.rotor_forces()))
+            forces = self.faults.actuate(t, command, plant.backend.actuator_force)
         out = plant.act(
             k, command, forces, self._internals(), (self._truth, meas, ref), self.alive,
             self.periods, self.recorder,
@@ -174,8 +183,8 @@ class Loop:
         """Periods ``k`` up to ``limit`` (exclusive), or fewer, in compiled calls
         (:meth:`Plant.run_periods`); the next period to run."""
         last, code = self.plant.run_periods(
-            k, limit, self.sensors, self._compiled, (self._truth, self._measured,
-            self._reference), self.alive, self.periods, self.recorder,
+            k, limit, self.sensors, self._compiled, self.faults.arrays, (self._truth,
+            self._measured, self._reference), self.alive, self.periods, self.recorder,
         )  # fmt: skip
         if code & 1:  # a single world stopped in act: its period finishes as in act()
             self._acted(last, code >> 1)
@@ -286,10 +295,13 @@ def _internals_source(
 def _compiled_arrays(loop: Loop) -> tuple | None:
     """What :meth:`Plant.run_periods` needs of the controller (the compiled cascade's
     kernel arrays and the internals to record), or None where :meth:`Loop.run` steps in
-    Python: a controller other than the compiled cascade, sensor or actuator faults, or a
-    plant that is not :attr:`Plant.compiled`."""
+    Python: a controller other than the compiled cascade (a reference controller, any
+    ``StepController`` of one's own, an agent), or a plant that is not
+    :attr:`Plant.compiled` (N > 1 on ``mujoco.batch``, a scene whose ground-effect rays
+    need ``mj_ray``, ``mj_step`` not found in the MuJoCo library). Faults, sensor noise,
+    every deck motion, disturbance, the aerodynamic model and every telemetry option take
+    the compiled path."""
     c = loop.controller
-    if not isinstance(c, CompiledCascade) or loop.faults.worlds or not loop.plant.compiled:
+    if not isinstance(c, CompiledCascade) or not loop.plant.compiled:
         return None
-    # The cascade's own kernel arrays, as its step() passes them to cascade.step.
-    return (c._P, c._S, c._F, c._forces, c._internals, loop._internals())
+    return (*c.kernel_arrays, loop._internals())

@@ -353,6 +353,7 @@ class Plant:
         limit: int,
         sensors: SensorBank,
         controller: tuple,
+        faults: tuple,
         observed: tuple[np.ndarray, np.ndarray, np.ndarray],
         alive: np.ndarray,
         periods: np.ndarray,
@@ -362,7 +363,7 @@ class Plant:
         noise chunk) in one compiled call (:func:`quadsim.sim.compiled_loop.run_periods`,
         whose ``(last period, code)`` it returns) for a :attr:`compiled` plant.
         ``controller``: the compiled cascade's (P, S, F, forces, internals) and the
-        internals to record."""
+        internals to record; ``faults``: ``quadsim.physics.faults.FaultBank.arrays``."""
         t = self.load_tables(k)
         if self._bound is None or self._bound[0] is not t:
             self._bind(t, alive, periods, recorder)
@@ -375,6 +376,7 @@ class Plant:
             (_MJ_STEP, b.model._address, b.data._address),
             b.data.warning.number,
             controller,
+            faults,
             observed,
             (b.qpos, b.qvel, b.ctrl, b.qfrc_applied, b.xfrc_applied, b.M, b.actuator_force,
              b.qfrc_constraint),
