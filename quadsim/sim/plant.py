@@ -20,7 +20,9 @@ once, plus ``mj_step`` / ``Batch.step``. Their packed columns are the ``kernels.
 
 from __future__ import annotations
 
+import copy
 import math
+from collections import OrderedDict
 from collections.abc import Sequence
 
 import mujoco
@@ -45,7 +47,7 @@ from quadsim.sim.result import RunStatus
 from quadsim.sim.tables import TABLE_PERIODS, TimeTables
 from quadsim.sim.telemetry import Recorder
 
-__all__ = ["HEALTH_CHECK_EVERY", "Failure", "Plant"]
+__all__ = ["HEALTH_CHECK_EVERY", "MODELS_KEPT", "Failure", "Plant", "compiled_model"]
 
 HEALTH_CHECK_EVERY = 10
 """Controller periods between envelope and warning checks (finite-state checks run every
@@ -55,6 +57,29 @@ _MJ_STEP = compiled_loop.mj_step_address()
 
 Failure = tuple[int, RunStatus, str]
 """(world, status, reason quoting the limit crossed)."""
+
+MODELS_KEPT = 8
+"""Compiled models :func:`compiled_model` keeps per process (the most recently used)."""
+
+_models: OrderedDict[str, mujoco.MjModel] = OrderedDict()
+
+
+def compiled_model(scenario: Scenario) -> mujoco.MjModel:
+    """A copy (``mj_copyModel``) of the scenario's compiled model, each plant its own.
+
+    The model is compiled (:func:`quadsim.physics.from_scenario.scenario_world`, tens of
+    ms) once per process and :func:`quadsim.physics.from_scenario.model_key`; the last
+    :data:`MODELS_KEPT` are kept, so the runs of a sweep, a comparison or an
+    environment's resets compile each model once, and a copy costs a few ms.
+    """
+    key = model_key(scenario)
+    model = _models.pop(key, None)
+    if model is None:
+        model = scenario_world(scenario).model
+    _models[key] = model
+    while len(_models) > MODELS_KEPT:
+        _models.popitem(last=False)
+    return copy.copy(model)
 
 
 def deck_mass_index(model: mujoco.MjModel, dofs: np.ndarray) -> np.ndarray:
@@ -135,7 +160,7 @@ class Plant:
         for s in scenarios:
             key = model_key(s)
             if key not in models:
-                models[key] = scenario_world(s).model
+                models[key] = compiled_model(s)
             worlds.append(World(models[key]))
         self.decks = [
             build_deck_motion(s.deck, seeding.stream(s.seed, seeding.DECK)) for s in scenarios
