@@ -42,7 +42,7 @@ from controllers.kernel.jit import CACHE_DIR as CONTROLLER_CACHE
 from controllers.kernel.jit import cache_root
 from quadsim.physics import fault_kernels, kernels
 
-__all__ = ["mj_step_address", "run_periods"]
+__all__ = ["mj_step_address", "mj_step_at", "run_periods"]
 
 _HERE = Path(__file__).resolve()
 
@@ -65,8 +65,9 @@ def mj_step_address() -> int | None:
 
 
 @intrinsic
-def _mj_step(typingctx, function, model, data):
-    """``mj_step(model, data)`` through the function address ``function`` (ints)."""
+def mj_step_at(typingctx, function, model, data):
+    """``mj_step(model, data)`` through the function address ``function`` (ints), for
+    compiled code (:func:`mj_step_address`; ``MjModel._address``, ``MjData._address``)."""
 
     def codegen(context, builder, signature, args):
         pointer = ir.IntType(8).as_pointer()
@@ -154,7 +155,7 @@ def run_periods(
             return k, 1 | (out << 1)
         envelope = k % health_every == 0
         for j in range(substeps):
-            _mj_step(step_fn, model, data)
+            mj_step_at(step_fn, model, data)
             last = j == substeps - 1
             seen = no_warning
             if envelope and last:
