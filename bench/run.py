@@ -14,7 +14,9 @@ compiled model and integrator in this process:
 * ``batch``: env-steps/s of N worlds in the one loop (:func:`quadsim.sim.run.run`, one
   ``mujoco.batch.Batch``) and of N runs spread over ``--workers`` processes;
 * ``single``: rbf-adrc on ``hover`` and ``tilted_deck``, closed-loop steps/s over raw
-  ``mj_step`` of the same compiled model in this process;
+  ``mj_step`` of the same compiled model in this process (the goal's measure), and over
+  ``mj_step`` replaying the run's own inputs (:mod:`bench.replay`), with the loop's
+  overhead per step against that replay;
 * ``vectorised``: ``--vector-batch`` rbf-adrc worlds (seeds 0..N-1) in one loop of
   ``--vector-duration`` s: env-steps/s, the loop's overhead on the ``Batch.step`` calls of
   the same worlds in that run, and the ratio to ``0.8 x raw x cores``.
@@ -41,6 +43,7 @@ import mujoco
 import mujoco.batch
 import numpy as np
 
+from bench import replay
 from quadsim.config.scenario import Scenario, load_scenario
 from quadsim.physics.from_scenario import scenario_world, vehicle_params
 from quadsim.sim.controller_factory import build_scenario_step_controller
@@ -172,12 +175,28 @@ SINGLE = ("hover", "tilted_deck")
 
 def single_ratio(name: str, duration: float, repeat: int) -> dict[str, float]:
     """rbf-adrc on ``name``: closed-loop steps/s over raw ``mj_step`` of the same compiled
-    model in this process, best of ``repeat``."""
+    model in this process (the goal's measure: constant hover thrust in free flight), and
+    over ``mj_step`` replaying the run's own inputs (:mod:`bench.replay`: the same contacts
+    and trajectory, MuJoCo alone); ``overhead_us_per_step`` is the run's wall time per
+    physics step less the replay's (setup, time tables, controller, kernels, telemetry).
+    Best of ``repeat``, the three measured in turn."""
     scenario = _scenario(name, duration, "rbf-adrc")
     steps = scenario.n_control_steps * scenario.physics_steps_per_control
-    raw = max(raw_rates(scenario, steps)["nstep_call"] for _ in range(repeat))
-    loop = max(closed_loop(scenario)["steps_per_s"] for _ in range(repeat))
-    return {"raw_steps_per_s": raw, "steps_per_s": loop, "ratio_to_raw": loop / raw}
+    trajectory = replay.record(scenario)
+    raws, loops, replays = [], [], []
+    for _ in range(repeat):
+        raws.append(raw_rates(scenario, steps)["nstep_call"])
+        loops.append(closed_loop(scenario)["steps_per_s"])
+        replays.append(replay.replay_rate(trajectory))
+    raw, loop, replayed = max(raws), max(loops), max(replays)
+    return {
+        "raw_steps_per_s": raw,
+        "steps_per_s": loop,
+        "ratio_to_raw": loop / raw,
+        "replay_steps_per_s": replayed,
+        "ratio_to_replay": loop / replayed,
+        "overhead_us_per_step": 1e6 * (1.0 / loop - 1.0 / replayed),
+    }
 
 
 def batch_step_rate(scenario: Scenario, n: int, steps: int) -> float:
@@ -293,7 +312,10 @@ def format_table(r: dict[str, Any]) -> str:
     for name, x in r["single"].items():
         lines.append(
             f"single run rbf-adrc on {name}: {x['steps_per_s']:,.0f} steps/s = "
-            f"{x['ratio_to_raw']:.3f} x raw mj_step ({x['raw_steps_per_s']:,.0f}; goal 0.5)"
+            f"{x['ratio_to_raw']:.3f} x raw mj_step ({x['raw_steps_per_s']:,.0f}; goal 0.5); "
+            f"{x['ratio_to_replay']:.3f} x mj_step replaying the run "
+            f"({x['replay_steps_per_s']:,.0f}): loop overhead "
+            f"{x['overhead_us_per_step']:.1f} us/step"
         )
     v = r["vectorised"]
     lines.append(

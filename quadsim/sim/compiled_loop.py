@@ -126,7 +126,11 @@ def run_periods(
     samples, j0, stride = noise
     step_fn, model, data = mujoco_ptrs
     P, S, F, forces, internals, recorded = controller
-    fault_table, fault_last, fault_held, limits, applied, actuators = faults
+    fault_table, fault_last, fault_held, limits, fault_forces, actuators = faults
+    faulted = False
+    for i in range(fault_table.shape[0]):
+        faulted = faulted or fault_table[i, 0, 0] != 0.0
+    applied = fault_forces if faulted else forces
     truth, measured, reference = observed
     qpos, qvel, ctrl, qfrc_applied, xfrc_applied, mass, actuator_force, constraint = physics
     table, ref_table, index, params, state, flags, alive, periods, surfaces, site_pos = plant[:10]
@@ -139,11 +143,13 @@ def run_periods(
             ref_table, reference,
         )  # fmt: skip
         t = k * dt
-        fault_kernels.sense(t, measured, fault_table, fault_last)
+        if faulted:
+            fault_kernels.sense(t, measured, fault_table, fault_last)
         cascade.step(t, measured, reference, P, S, F, forces, internals)
-        fault_kernels.actuate(
-            t, forces, applied, actuator_force, actuators, fault_table, fault_held, limits
-        )
+        if faulted:
+            fault_kernels.actuate(
+                t, forces, applied, actuator_force, actuators, fault_table, fault_held, limits
+            )
         r = k // every if k % every == 0 else -1
         out = kernels.act(
             k, t, kk, r, forces, applied, recorded, truth, measured, reference, qpos, qvel,
