@@ -13,6 +13,7 @@ loop's own work. The run's wall time less the replay's is the loop's overhead.
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -123,9 +124,10 @@ def _replay(
         mj_step_at(step_fn, model, data)
 
 
-def replay_rate(trajectory: Trajectory) -> float:
+def replay_rate(trajectory: Trajectory, clock: Callable[[], float] = time.perf_counter) -> float:
     """Steps/s of ``mj_step`` replaying ``trajectory`` in a compiled loop (module
-    docstring); raises if the replay does not end where the run ended."""
+    docstring), timed by ``clock`` (wall time; ``time.thread_time`` for CPU time); raises
+    if the replay does not end where the run ended."""
     tr = trajectory
     data = mujoco.MjData(tr.model)
     mujoco.mj_setState(tr.model, data, tr.state, mujoco.mjtState.mjSTATE_INTEGRATION)
@@ -137,9 +139,9 @@ def replay_rate(trajectory: Trajectory) -> float:
     pointers = (address, tr.model._address, data._address)
     none = tuple(a[:0] for a in steps)  # loads (or compiles) the loop outside the timing
     _replay(*pointers, *fields, (*none, tr.deck_qpos, tr.deck_dof))
-    t0 = time.perf_counter()
+    t0 = clock()
     _replay(*pointers, *fields, (*steps, tr.deck_qpos, tr.deck_dof))
-    wall = time.perf_counter() - t0
+    wall = clock() - t0
     if not np.allclose(data.qpos, tr.final_qpos, rtol=0.0, atol=1e-9):
         raise AssertionError("the replay left the recorded trajectory")
     return len(tr.ctrl) / wall
