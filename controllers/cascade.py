@@ -66,6 +66,8 @@ from controllers.takeoff import (
     pivot_collective_cap,
     pivot_duration,
     pivot_feet,
+    pivot_levers,
+    pivot_moment_collective,
     pivot_reference,
     pivot_rotation,
     pivot_step,
@@ -320,6 +322,7 @@ class QuadrotorCascade:
         self._rest_position = (0.0, 0.0, 0.0)
         self._rest_euler = (0.0, 0.0, 0.0)
         self._pivot_feet: tuple[tuple[float, float, float], ...] = ()
+        self._pivot_levers = (0.0, 1.0)
         self._pivot_duration = 0.0
         self._pivot_slope = 0.0
         self._ramp_start = (0.0, 0.0)
@@ -435,6 +438,9 @@ class QuadrotorCascade:
         self._rest_position = self._pose[:3]
         self._rest_euler = (roll, pitch, yaw)
         self._pivot_feet = pivot_feet(roll, pitch, tk.foot)
+        a = self.mixer.matrix
+        rotors = tuple((-float(a[2, i]), float(a[1, i])) for i in range(4))
+        self._pivot_levers = pivot_levers(roll, pitch, self._pivot_feet, rotors)
         self._pivot_duration = pivot_duration(slope, tk.pivot_rate, tk.pivot_min_time)
         self._pivot_slope = slope
         self._ramp_start = (roll, pitch)
@@ -442,7 +448,12 @@ class QuadrotorCascade:
         self._pivot_time = 0.0
         self._level_held = 0.0
         self._slip = 0.0
-        ok = slope <= tk.max_slope
+        weight = self.params.weight
+        breakout = pivot_moment_collective(
+            slope, 0.0, weight, *self._pivot_levers, tk.foot[1] + tk.foot[2]
+        )
+        held = pivot_collective_cap(slope, 0.0, weight, tk.pivot_friction, tk.pivot_hold)
+        ok = slope <= tk.max_slope and breakout <= held  # else the feet could not hold it
         self._phase = TakeoffPhase.PIVOT if ok else TakeoffPhase.ABORTED_CANNOT_LEVEL
         if not ok:  # refused before any thrust: nothing to set down
             self._pivot_time = math.inf
@@ -482,13 +493,18 @@ class QuadrotorCascade:
         tau_x = p1 * self._roll.update(roll_ref, roll, roll_rate, roll_acc)
         tau_y = p2 * self._pitch.update(pitch_ref, pitch, pitch_rate, pitch_acc)
         tau_z = p3 * self._yaw.update(yaw_ref, yaw, reference.yaw_rate, reference.yaw_accel)
+        rotation = pivot_rotation(self._rest_euler, (roll, pitch, yaw_measured))
         cap = pivot_collective_cap(
-            self._pivot_slope,
-            pivot_rotation(self._rest_euler, (roll, pitch, yaw_measured)),
-            params.weight,
-            tk.pivot_friction,
-            tk.pivot_hold,
+            self._pivot_slope, rotation, params.weight, tk.pivot_friction, tk.pivot_hold
         )
+        moment = pivot_moment_collective(
+            self._pivot_slope,
+            rotation,
+            params.weight,
+            *self._pivot_levers,
+            tk.foot[1] + tk.foot[2],
+        )
+        cap = min(cap, tk.pivot_margin * moment)
         if not pivoting:  # setting down: the cap fades out over abort_time
             fade = 1.0 - self._pivot_time / tk.abort_time if tk.abort_time > 0.0 else 0.0
             cap *= max(0.0, fade)

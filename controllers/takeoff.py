@@ -77,6 +77,8 @@ __all__ = [
     "pivot_collective_cap",
     "pivot_duration",
     "pivot_feet",
+    "pivot_levers",
+    "pivot_moment_collective",
     "pivot_reference",
     "pivot_rotation",
     "pivot_step",
@@ -147,6 +149,12 @@ class TakeoffConfig:
     """Friction coefficient the pivot designs for (the feet's is 1): caps the collective
     so the uphill feet would hold the weight's downhill pull with this much friction
     (:func:`pivot_collective_cap`)."""
+    pivot_margin: float = 1.5
+    """Largest collective during ``PIVOT`` as a multiple of the least whose moment about
+    the pivot feet balances the weight's (:func:`pivot_moment_collective`): the surplus
+    turns the vehicle, and every newton less leaves the feet more normal force for the
+    downhill pull, a gust and the twist (measured: at the friction cap alone, 14.8 N on a
+    10 deg slope, the feet slid and yawed on some seeds; docs/slope_takeoff.md)."""
     pivot_hold: float = 0.9
     """Largest collective during ``PIVOT``, fraction of the weight: the vehicle stays on
     its feet until ``SPOOLED``."""
@@ -206,6 +214,8 @@ class TakeoffConfig:
         ):
             if not getattr(self, name) >= 0.0:
                 raise ValueError(f"takeoff {name} must be >= 0, got {getattr(self, name)}")
+        if not self.pivot_margin >= 1.0:
+            raise ValueError(f"takeoff pivot_margin must be >= 1, got {self.pivot_margin}")
         if not 0.0 < self.pivot_hold <= 1.0 or not self.pivot_friction > 0.0:
             raise ValueError(
                 f"takeoff pivot_hold must lie in (0, 1] and pivot_friction be > 0, got "
@@ -350,6 +360,43 @@ def foot_slip(
         dy = position[1] + c1[1] - rest_position[1] - c0[1] - roll_y
         worst = max(worst, math.hypot(dx, dy))
     return worst
+
+
+def pivot_levers(
+    rest_roll: float,
+    rest_pitch: float,
+    feet: tuple[tuple[float, float, float], ...],
+    rotors: tuple[tuple[float, float], ...],
+) -> tuple[float, float]:
+    """(a, L), m: how far the COM and the farthest rotor lie downhill of the pivot feet.
+
+    Measured in the body plane along the downhill direction ``n``, the body-frame
+    horizontal part of gravity at rest, ``(sin pitch, -sin roll cos pitch)`` normalised
+    (``-y`` on a level deck, where any direction serves); ``a = max(-f . n)`` over the pivot
+    ``feet`` (body-frame centres), ``L = a + max(r . n)`` over the ``rotors`` (body (x, y)).
+    Across a foot pair of Table 1's vehicle ``a = 0.15``, ``L = 0.397``; on the diagonal
+    ``0.212``, ``0.562`` (docs/slope_takeoff.md, "The slope limit").
+    """
+    nx, ny = math.sin(rest_pitch), -math.sin(rest_roll) * math.cos(rest_pitch)
+    size = math.hypot(nx, ny)
+    nx, ny = (nx / size, ny / size) if size > 1e-12 else (0.0, -1.0)
+    a = max(-(f[0] * nx + f[1] * ny) for f in feet)
+    return a, a + max(r[0] * nx + r[1] * ny for r in rotors)
+
+
+def pivot_moment_collective(
+    slope: float, rotation: float, weight: float, a: float, lever: float, height: float
+) -> float:
+    """Least collective (N) whose moment about the pivot feet balances the weight's.
+
+    After pivoting by ``rotation`` d (rad) on a deck of ``slope`` s the body still leans
+    ``b = s - min(d, s)``; the COM, ``a`` m downhill of the feet and ``height`` h m above
+    their contact points (body frame), has the horizontal lever ``a cos b + h sin b``,
+    and the thrust on the rotors ``lever`` L m downhill acts at L:
+    ``T = W (a cos b + h sin b) / L`` (Table 1: 8.9 N at 15 deg, 7.4 N once level).
+    """
+    b = slope - min(rotation, slope)
+    return weight * (a * math.cos(b) + height * math.sin(b)) / lever
 
 
 def pivot_rotation(

@@ -109,7 +109,8 @@ P_DECK_GAIN = 84  # dt / (deck_filter + dt), the deck filter's gain
 P_REST_HEIGHT = 85  # m
 P_SETTLE_START = 86  # fraction of the touchdown collective
 P_CONTACT_BAND = 87  # m
-P_CHANNELS = 88
+P_PIVOT_MARGIN = 88  # multiple of the least collective that turns the vehicle on its feet
+P_CHANNELS = 89
 (
     PC_DT,  # s, the channel's sample time
     PC_KP0,  # designed Kp, 1/s^2 (PID: unused)

@@ -173,6 +173,7 @@ def _pack_pivot(p: np.ndarray, f: np.ndarray, tk: TakeoffConfig, weight: float, 
     p[layout.P_PIVOT_COLLECTIVE] = tk.pivot_collective
     p[layout.P_PIVOT_FRICTION] = tk.pivot_friction
     p[layout.P_PIVOT_HOLD] = tk.pivot_hold
+    p[layout.P_PIVOT_MARGIN] = tk.pivot_margin
     p[layout.P_LEVEL_TOLERANCE] = tk.level_tolerance
     p[layout.P_PIVOT_SETTLE] = tk.pivot_settle
     p[layout.P_PIVOT_TIMEOUT] = tk.pivot_timeout

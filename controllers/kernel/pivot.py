@@ -23,6 +23,7 @@ from controllers.kernel.layout import (
     M_POSITION,
     M_VELOCITY,
     P_ABORT_TIME,
+    P_ALLOCATION,
     P_DT,
     P_FOOT,
     P_HEAVE_RISE_LIMIT,
@@ -34,6 +35,7 @@ from controllers.kernel.layout import (
     P_PIVOT_FRICTION,
     P_PIVOT_HOLD,
     P_PIVOT_LEAD,
+    P_PIVOT_MARGIN,
     P_PIVOT_MIN_TIME,
     P_PIVOT_RATE,
     P_PIVOT_SETTLE,
@@ -74,6 +76,8 @@ from controllers.kernel.takeoff import (
     pivot_collective_cap,
     pivot_duration,
     pivot_feet,
+    pivot_levers,
+    pivot_moment_collective,
     pivot_reference,
     pivot_rotation,
     pivot_step,
@@ -102,6 +106,18 @@ def filter_pose(p: np.ndarray, s: np.ndarray, m: np.ndarray) -> None:
 
 
 @kernel_jit
+def _levers(p: np.ndarray, s: np.ndarray) -> tuple:
+    """(a, L) of :func:`pivot_levers` for the resting pose and pivot feet in ``s``."""
+    return pivot_levers(
+        s[S_REST + 3],
+        s[S_REST + 4],
+        s[S_PIVOT_FEET : S_PIVOT_FEET + 4],
+        p[P_FOOT],
+        p[P_ALLOCATION : P_ALLOCATION + 16],
+    )
+
+
+@kernel_jit
 def begin_pivot(p: np.ndarray, s: np.ndarray, m: np.ndarray) -> None:
     """Enter ``PIVOT`` from rest (``QuadrotorCascade._begin_pivot``): the resting pose, the
     pivot feet and the ramp; a slope beyond ``max_slope`` is refused
@@ -118,7 +134,12 @@ def begin_pivot(p: np.ndarray, s: np.ndarray, m: np.ndarray) -> None:
     s[S_PIVOT_TIME] = 0.0
     s[S_LEVEL_HELD] = 0.0
     s[S_SLIP] = 0.0
-    if slope <= p[P_MAX_SLOPE]:
+    weight = p[P_WEIGHT]
+    breakout = pivot_moment_collective(
+        slope, 0.0, weight, *_levers(p, s), p[P_FOOT + 1] + p[P_FOOT + 2]
+    )
+    held = pivot_collective_cap(slope, 0.0, weight, p[P_PIVOT_FRICTION], p[P_PIVOT_HOLD])
+    if slope <= p[P_MAX_SLOPE] and breakout <= held:  # else the feet could not hold it
         s[S_PHASE] = PIVOT
     else:
         s[S_PHASE] = ABORTED_CANNOT_LEVEL
@@ -180,6 +201,10 @@ def pivot_update(
     cap = pivot_collective_cap(
         s[S_PIVOT_SLOPE], rotation, weight, p[P_PIVOT_FRICTION], p[P_PIVOT_HOLD]
     )
+    moment = pivot_moment_collective(
+        s[S_PIVOT_SLOPE], rotation, weight, *_levers(p, s), p[P_FOOT + 1] + p[P_FOOT + 2]
+    )
+    cap = min(cap, p[P_PIVOT_MARGIN] * moment)
     if not pivoting:  # setting down: the cap fades out over abort_time
         abort_time = p[P_ABORT_TIME]
         fade = 1.0 - s[S_PIVOT_TIME] / abort_time if abort_time > 0.0 else 0.0

@@ -22,6 +22,8 @@ __all__ = [
     "pivot_collective_cap",
     "pivot_duration",
     "pivot_feet",
+    "pivot_levers",
+    "pivot_moment_collective",
     "pivot_reference",
     "pivot_rotation",
     "pivot_step",
@@ -154,6 +156,40 @@ def foot_slip(
         dy = pose[1] + _apply(r1, 1, fx, fy, fz) - rest[1] - _apply(r0, 1, fx, fy, fz) - roll_y
         worst = max(worst, math.hypot(dx, dy))
     return worst
+
+
+@kernel_jit
+def pivot_levers(
+    rest_roll: float, rest_pitch: float, mask: np.ndarray, span: float, allocation: np.ndarray
+) -> tuple:
+    """(a, L), m: the COM's and the farthest rotor's distance downhill of the pivot feet
+    (``mask``) (``controllers.takeoff.pivot_levers``); the rotors' body (x, y) are read from
+    ``allocation`` (16,), A row-major (``tau_x = y_i T_i``, ``tau_y = -x_i T_i``)."""
+    nx, ny = math.sin(rest_pitch), -math.sin(rest_roll) * math.cos(rest_pitch)
+    size = math.hypot(nx, ny)
+    if size > 1e-12:
+        nx, ny = nx / size, ny / size
+    else:
+        nx, ny = 0.0, -1.0
+    a = -np.inf
+    for k in range(4):
+        if mask[k] != 0.0:
+            sx, sy = _SIGNS[k]
+            a = max(a, -(sx * span * nx + sy * span * ny))
+    reach = -np.inf
+    for i in range(4):
+        reach = max(reach, -allocation[8 + i] * nx + allocation[4 + i] * ny)
+    return a, a + reach
+
+
+@kernel_jit
+def pivot_moment_collective(
+    slope: float, rotation: float, weight: float, a: float, lever: float, height: float
+) -> float:
+    """Least collective (N) whose moment about the pivot feet balances the weight's
+    (``controllers.takeoff.pivot_moment_collective``)."""
+    b = slope - min(rotation, slope)
+    return weight * (a * math.cos(b) + height * math.sin(b)) / lever
 
 
 @kernel_jit

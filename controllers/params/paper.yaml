@@ -137,6 +137,7 @@ takeoff:
   pivot_lead: 0.05  # rad: reference at most this far ahead of the measured attitude (leash)
   pivot_collective: 0.0  # fraction of the weight; airmode raises it to what the torque needs
   pivot_friction: 0.75  # friction the pivot designs for (feet: 1): caps the collective
+  pivot_margin: 1.5  # collective cap: this x the least whose moment turns the vehicle on its feet (1.25 stalled short of level)
   pivot_hold: 0.9  # collective cap in PIVOT, fraction of the weight
   pivot_mixer: airmode  # torque first during PIVOT (collective_first: the flight mixer)
   level_tolerance: 0.01  # rad: level on the pivot
