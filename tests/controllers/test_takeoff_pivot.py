@@ -24,6 +24,9 @@ from controllers.takeoff import (
     TakeoffPhase,
     foot_slip,
     pivot_collective_cap,
+    pivot_feet,
+    pivot_levers,
+    pivot_moment_collective,
     pivot_step,
     rotation_zyx,
 )
@@ -98,6 +101,56 @@ def test_collective_cap_is_the_friction_limit() -> None:
             assert in_plane == pytest.approx(mu * normal)  # on the edge of the cone
     assert pivot_collective_cap(0.3, 0.3, weight, mu, hold=0.9) == pytest.approx(0.9 * weight)
     assert pivot_collective_cap(math.atan(mu) + 0.01, 0.0, weight, mu, hold=0.9) == 0.0
+
+
+ROTORS_X = (
+    (0.247487, -0.247487),
+    (0.247487, 0.247487),
+    (-0.247487, 0.247487),
+    (-0.247487, -0.247487),
+)
+"""Body (x, y) of the four rotors, "x" layout, Table 1 (``models/quadrotor.xml``)."""
+
+
+def _breakout_by_moments(roll: float, pitch: float, weight: float) -> float:
+    """Second implementation: the collective on the most downhill rotors whose moment
+    about the uphill contact points balances the weight's, from the 3-D geometry at rest."""
+    span, depth, radius = TakeoffConfig().foot
+    r = np.array(rotation_zyx(roll, pitch, 0.0))
+    normal = r[:, 2]
+    down = np.array([normal[0], normal[1], 0.0])  # the deck normal leans downhill
+    down /= np.linalg.norm(down)
+    feet = [
+        r @ np.array([sx * span, sy * span, -depth]) - radius * normal
+        for sx, sy in ((1, 1), (1, -1), (-1, 1), (-1, -1))
+    ]
+    contact = max(feet, key=lambda c: -float(c @ down) + 10.0 * float(c[2]))
+    rotors = [r @ np.array([x, y, 0.0]) for x, y in ROTORS_X]
+    rotor = max(rotors, key=lambda p: float(p @ down))
+    axis = np.cross(normal, down)  # the tipping axis through the contact, in the deck plane
+    axis /= np.linalg.norm(axis)
+    gravity = float(np.cross(-contact, [0.0, 0.0, -weight]) @ axis)
+    per_newton = float(np.cross(rotor - contact, normal) @ axis)
+    return -gravity / per_newton
+
+
+@pytest.mark.parametrize(("roll_deg", "pitch_deg"), [(15.0, 0.0), (0.0, 20.0), (10.0, 10.0)])
+def test_moment_collective_is_the_statics_of_the_breakout(
+    roll_deg: float, pitch_deg: float
+) -> None:
+    roll, pitch = math.radians(roll_deg), math.radians(pitch_deg)
+    foot = TakeoffConfig().foot
+    feet = pivot_feet(roll, pitch, foot)
+    a, lever = pivot_levers(roll, pitch, feet, ROTORS_X)
+    across = len(feet) == 2  # a foot pair, or one corner foot on the diagonal
+    want = (0.15, 0.397487) if across else (0.212132, 0.562132)  # 10 + 10 deg: near 45 deg
+    assert (a, lever) == pytest.approx(want, rel=1e-3)
+    weight = VehicleParams().weight
+    slope = math.acos(math.cos(roll) * math.cos(pitch))
+    got = pivot_moment_collective(slope, 0.0, weight, a, lever, foot[1] + foot[2])
+    assert got == pytest.approx(_breakout_by_moments(roll, pitch, weight), rel=1e-4)
+    level = pivot_moment_collective(slope, slope, weight, a, lever, foot[1] + foot[2])
+    assert level == pytest.approx(weight * a / lever)  # once level: the COM's lever alone
 
 
 def test_foot_slip_ignores_rolling_about_the_uphill_feet_and_sees_a_slide() -> None:
@@ -227,6 +280,27 @@ def test_cascade_refuses_a_slope_beyond_max_slope() -> None:
         forces = cascade.update(k * 1e-3, _measure(0.35), Reference(np.array([0, 0, 0.8]), 0.0))
     assert cascade.internals()[names.index("phase")] == TakeoffPhase.ABORTED_CANNOT_LEVEL
     assert np.all(forces == 0.0)
+
+
+def test_a_slope_the_feet_cannot_hold_at_the_breakout_is_refused_at_once() -> None:
+    """``tan s* = mu (L - a) / (L + mu h)`` (docs/slope_takeoff.md): 20.3 deg at the
+    design friction 0.75 across a foot pair; just below it the pivot starts, just above
+    the take-off ends ``ABORTED_CANNOT_LEVEL`` with the rotors never spun up."""
+    mu, (a, lever), h = 0.75, (0.15, 0.397487), 0.14
+    limit = math.atan(mu * (lever - a) / (lever + mu * h))
+    for slope, want in ((limit - 0.005, TakeoffPhase.PIVOT), (limit + 0.005, None)):
+        cascade = _cascade(pivot_friction=mu)
+        cascade.reset(_measure(slope), Reference(position=np.array([0.0, 0.0, 0.7]), yaw=0.0))
+        names = cascade.internal_names
+        spun = 0.0
+        for k in range(150):
+            ref = Reference(np.array([0.0, 0.0, 0.7 + (0.02 if k >= 100 else 0.0)]), 0.0)
+            spun = max(spun, float(cascade.update(k * 1e-3, _measure(slope), ref).sum()))
+        phase = cascade.internals()[names.index("phase")]
+        if want is None:
+            assert phase == TakeoffPhase.ABORTED_CANNOT_LEVEL and spun == 0.0
+        else:
+            assert phase == want and spun > 1.0
 
 
 def test_takeoff_mode_is_validated() -> None:
