@@ -61,6 +61,7 @@ from controllers.mixer import Mixer
 from controllers.takeoff import (
     TakeoffConfig,
     TakeoffPhase,
+    downhill,
     foot_slip,
     leashed,
     pivot_collective_cap,
@@ -71,6 +72,8 @@ from controllers.takeoff import (
     pivot_reference,
     pivot_rotation,
     pivot_step,
+    pivot_torques,
+    slip_governor,
     slope_angle,
 )
 from controllers.targets import attitude_targets
@@ -493,6 +496,13 @@ class QuadrotorCascade:
         tau_x = p1 * self._roll.update(roll_ref, roll, roll_rate, roll_acc)
         tau_y = p2 * self._pitch.update(pitch_ref, pitch, pitch_rate, pitch_acc)
         tau_z = p3 * self._yaw.update(yaw_ref, yaw, reference.yaw_rate, reference.yaw_accel)
+        tau_x, tau_y, tau_z = pivot_torques(
+            tau_x,
+            tau_y,
+            tau_z,
+            downhill(self._rest_euler[0], self._rest_euler[1]),
+            len(self._pivot_feet) == 2,
+        )
         rotation = pivot_rotation(self._rest_euler, (roll, pitch, yaw_measured))
         cap = pivot_collective_cap(
             self._pivot_slope, rotation, params.weight, tk.pivot_friction, tk.pivot_hold
@@ -505,6 +515,7 @@ class QuadrotorCascade:
             tk.foot[1] + tk.foot[2],
         )
         cap = min(cap, tk.pivot_margin * moment)
+        cap *= slip_governor(self._slip, tk.slip_yield, tk.slip_limit)  # friction spent
         if not pivoting:  # setting down: the cap fades out over abort_time
             fade = 1.0 - self._pivot_time / tk.abort_time if tk.abort_time > 0.0 else 0.0
             cap *= max(0.0, fade)

@@ -71,6 +71,7 @@ __all__ = [
     "TAKEOFF_MODES",
     "TakeoffConfig",
     "TakeoffPhase",
+    "downhill",
     "foot_slip",
     "leashed",
     "min_jerk",
@@ -82,7 +83,9 @@ __all__ = [
     "pivot_reference",
     "pivot_rotation",
     "pivot_step",
+    "pivot_torques",
     "rotation_zyx",
+    "slip_governor",
     "slope_angle",
 ]
 
@@ -169,6 +172,11 @@ class TakeoffConfig:
     slip_limit: float = 0.004
     """m: horizontal slide of a pivot foot (filtered, rolling removed) that aborts as
     ``ABORTED_SLID``."""
+    slip_yield: float = 0.002
+    """m: from this slide of the pivot feet on, the collective cap shrinks linearly to zero
+    at ``slip_limit`` (:func:`slip_governor`): the feet sliding say the friction is spent
+    (a downhill gust), and less thrust gives them back normal force, so the slide stops
+    short of the abort and the pivot goes on once the pull eases."""
     slip_filter: float = 0.03
     """s: time constant of the first-order filter on the slip estimate (sensor noise)."""
     max_slope: float = 0.5236
@@ -214,6 +222,11 @@ class TakeoffConfig:
         ):
             if not getattr(self, name) >= 0.0:
                 raise ValueError(f"takeoff {name} must be >= 0, got {getattr(self, name)}")
+        if not 0.0 <= self.slip_yield < self.slip_limit:
+            raise ValueError(
+                f"takeoff slip_yield must lie in [0, slip_limit = {self.slip_limit}) m, got "
+                f"{self.slip_yield}"
+            )
         if not self.pivot_margin >= 1.0:
             raise ValueError(f"takeoff pivot_margin must be >= 1, got {self.pivot_margin}")
         if not 0.0 < self.pivot_hold <= 1.0 or not self.pivot_friction > 0.0:
@@ -362,6 +375,33 @@ def foot_slip(
     return worst
 
 
+def downhill(rest_roll: float, rest_pitch: float) -> tuple[float, float]:
+    """Unit downhill direction in the body plane at rest: the body-frame horizontal part of
+    gravity, ``(sin pitch, -sin roll cos pitch)`` normalised; ``-y`` on a level deck."""
+    nx, ny = math.sin(rest_pitch), -math.sin(rest_roll) * math.cos(rest_pitch)
+    size = math.hypot(nx, ny)
+    return (nx / size, ny / size) if size > 1e-12 else (0.0, -1.0)
+
+
+def pivot_torques(
+    tau_x: float, tau_y: float, tau_z: float, n: tuple[float, float], pair: bool
+) -> tuple[float, float, float]:
+    """The torque (N m) the pivot demands: on a foot ``pair`` only the part about the
+    tipping axis ``e_z x n`` (``n`` = :func:`downhill`), no yaw; else unchanged.
+
+    The two feet hold the other two axes, so a channel there moves nothing: its observer
+    would learn its own command as a disturbance and wind it up (measured: the yaw channel
+    saturated on its feet), and the torque shifts the load between the two feet until the
+    lighter one slides and the vehicle twists. One pivot foot (a diagonal slope) holds
+    nothing but the tipping, so all three pass.
+    """
+    if not pair:
+        return tau_x, tau_y, tau_z
+    ax, ay = -n[1], n[0]
+    about = tau_x * ax + tau_y * ay
+    return about * ax, about * ay, 0.0
+
+
 def pivot_levers(
     rest_roll: float,
     rest_pitch: float,
@@ -377,9 +417,7 @@ def pivot_levers(
     Across a foot pair of Table 1's vehicle ``a = 0.15``, ``L = 0.397``; on the diagonal
     ``0.212``, ``0.562`` (docs/slope_takeoff.md, "The slope limit").
     """
-    nx, ny = math.sin(rest_pitch), -math.sin(rest_roll) * math.cos(rest_pitch)
-    size = math.hypot(nx, ny)
-    nx, ny = (nx / size, ny / size) if size > 1e-12 else (0.0, -1.0)
+    nx, ny = downhill(rest_roll, rest_pitch)
     a = max(-(f[0] * nx + f[1] * ny) for f in feet)
     return a, a + max(r[0] * nx + r[1] * ny for r in rotors)
 
@@ -397,6 +435,12 @@ def pivot_moment_collective(
     """
     b = slope - min(rotation, slope)
     return weight * (a * math.cos(b) + height * math.sin(b)) / lever
+
+
+def slip_governor(slip: float, slip_yield: float, slip_limit: float) -> float:
+    """Fraction of the collective cap left after a slide of ``slip`` m: 1 up to
+    ``slip_yield``, falling linearly to 0 at ``slip_limit``."""
+    return min(1.0, max(0.0, (slip_limit - slip) / (slip_limit - slip_yield)))
 
 
 def pivot_rotation(

@@ -110,7 +110,8 @@ P_REST_HEIGHT = 85  # m
 P_SETTLE_START = 86  # fraction of the touchdown collective
 P_CONTACT_BAND = 87  # m
 P_PIVOT_MARGIN = 88  # multiple of the least collective that turns the vehicle on its feet
-P_CHANNELS = 89
+P_SLIP_YIELD = 89  # m: the slide from which the collective cap shrinks
+P_CHANNELS = 90
 (
     PC_DT,  # s, the channel's sample time
     PC_KP0,  # designed Kp, 1/s^2 (PID: unused)

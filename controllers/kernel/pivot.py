@@ -42,6 +42,7 @@ from controllers.kernel.layout import (
     P_PIVOT_TIMEOUT,
     P_SLIP_GAIN,
     P_SLIP_LIMIT,
+    P_SLIP_YIELD,
     P_WEIGHT,
     PIVOT,
     R_POSITION,
@@ -71,6 +72,7 @@ from controllers.kernel.layout import (
 )
 from controllers.kernel.mixer import allocate, mix, mix_airmode
 from controllers.kernel.takeoff import (
+    downhill,
     foot_slip,
     leashed,
     pivot_collective_cap,
@@ -81,6 +83,8 @@ from controllers.kernel.takeoff import (
     pivot_reference,
     pivot_rotation,
     pivot_step,
+    pivot_torques,
+    slip_governor,
     slope_angle,
 )
 
@@ -174,6 +178,13 @@ def _pivot_torques(
     wrench[3] = p[P_INERTIA + 2] * channel_update(
         p, s, f, 5, yaw_ref, yaw, r[R_YAW_RATE], r[R_YAW_ACCEL]
     )
+    nx, ny = downhill(s[S_REST + 3], s[S_REST + 4])
+    feet = 0.0
+    for k in range(4):
+        feet += s[S_PIVOT_FEET + k]
+    wrench[1], wrench[2], wrench[3] = pivot_torques(
+        wrench[1], wrench[2], wrench[3], nx, ny, feet == 2.0
+    )
     return roll_ref, pitch_ref
 
 
@@ -205,6 +216,7 @@ def pivot_update(
         s[S_PIVOT_SLOPE], rotation, weight, *_levers(p, s), p[P_FOOT + 1] + p[P_FOOT + 2]
     )
     cap = min(cap, p[P_PIVOT_MARGIN] * moment)
+    cap *= slip_governor(s[S_SLIP], p[P_SLIP_YIELD], p[P_SLIP_LIMIT])  # friction spent
     if not pivoting:  # setting down: the cap fades out over abort_time
         abort_time = p[P_ABORT_TIME]
         fade = 1.0 - s[S_PIVOT_TIME] / abort_time if abort_time > 0.0 else 0.0

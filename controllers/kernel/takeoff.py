@@ -16,6 +16,7 @@ from controllers.kernel.jit import kernel_jit
 from controllers.kernel.layout import ABORTED_CANNOT_LEVEL, ABORTED_SLID, PIVOT, SPOOLED
 
 __all__ = [
+    "downhill",
     "foot_slip",
     "leashed",
     "min_jerk",
@@ -27,7 +28,9 @@ __all__ = [
     "pivot_reference",
     "pivot_rotation",
     "pivot_step",
+    "pivot_torques",
     "rotation_zyx",
+    "slip_governor",
     "slope_angle",
 ]
 
@@ -159,18 +162,43 @@ def foot_slip(
 
 
 @kernel_jit
+def downhill(rest_roll: float, rest_pitch: float) -> tuple:
+    """Unit downhill direction in the body plane at rest (``controllers.takeoff.downhill``)."""
+    nx, ny = math.sin(rest_pitch), -math.sin(rest_roll) * math.cos(rest_pitch)
+    size = math.hypot(nx, ny)
+    if size > 1e-12:
+        return nx / size, ny / size
+    return 0.0, -1.0
+
+
+@kernel_jit
+def pivot_torques(
+    tau_x: float, tau_y: float, tau_z: float, nx: float, ny: float, pair: bool
+) -> tuple:
+    """On a foot ``pair`` the torque about the tipping axis ``e_z x n`` only, no yaw; else
+    unchanged (``controllers.takeoff.pivot_torques``)."""
+    if not pair:
+        return tau_x, tau_y, tau_z
+    ax, ay = -ny, nx
+    about = tau_x * ax + tau_y * ay
+    return about * ax, about * ay, 0.0
+
+
+@kernel_jit
+def slip_governor(slip: float, slip_yield: float, slip_limit: float) -> float:
+    """Fraction of the collective cap left after a slide of ``slip`` m
+    (``controllers.takeoff.slip_governor``)."""
+    return min(1.0, max(0.0, (slip_limit - slip) / (slip_limit - slip_yield)))
+
+
+@kernel_jit
 def pivot_levers(
     rest_roll: float, rest_pitch: float, mask: np.ndarray, span: float, allocation: np.ndarray
 ) -> tuple:
     """(a, L), m: the COM's and the farthest rotor's distance downhill of the pivot feet
     (``mask``) (``controllers.takeoff.pivot_levers``); the rotors' body (x, y) are read from
     ``allocation`` (16,), A row-major (``tau_x = y_i T_i``, ``tau_y = -x_i T_i``)."""
-    nx, ny = math.sin(rest_pitch), -math.sin(rest_roll) * math.cos(rest_pitch)
-    size = math.hypot(nx, ny)
-    if size > 1e-12:
-        nx, ny = nx / size, ny / size
-    else:
-        nx, ny = 0.0, -1.0
+    nx, ny = downhill(rest_roll, rest_pitch)
     a = -np.inf
     for k in range(4):
         if mask[k] != 0.0:

@@ -144,6 +144,7 @@ takeoff:
   pivot_settle: 0.1  # s level before lift-off may start
   pivot_timeout: 1.5  # s after the ramp: not level -> ABORTED_CANNOT_LEVEL
   slip_limit: 0.004  # m horizontal slide of a pivot foot -> ABORTED_SLID
+  slip_yield: 0.002  # m: from this slide on the collective cap shrinks, to zero at slip_limit
   slip_filter: 0.03  # s, filter on the slip estimate
   max_slope: 0.5236  # rad (30 deg): refused at once beyond
   heave_rise_limit: 0.02  # m/s: lift off only when the deck is not rising faster

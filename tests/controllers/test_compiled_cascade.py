@@ -510,9 +510,10 @@ def test_pivot_worlds_equal_their_reference() -> None:
         [int(p) for i, p in enumerate(col) if i == 0 or p != col[i - 1]] for col in phase.T
     ]
     assert sequences == [[0, 3, 1, 2], [0, 3, 4], [0, 3, 5], [0, 5], [0, 3, 1, 2], [0, 1, 2]]
-    for w in (1, 2):  # the set-down flew, then the rotors idle
-        aborted = np.flatnonzero(phase[:, w] >= 4)
-        assert forces[aborted[0], w].sum() > 1.0 and np.all(forces[-1, w] == 0.0)
+    for w, before in ((1, 0.15), (2, 0.0)):  # thrust before the end (world 1: the slide
+        aborted = np.flatnonzero(phase[:, w] >= 4)  # took it away), then the rotors idle
+        k = aborted[0] - round(before / DT)
+        assert forces[k, w].sum() > 1.0 and np.all(forces[-1, w] == 0.0)
     waited = np.flatnonzero(phase[:, 4] == 1)[0] * DT
     assert waited > 1.1  # premise: world 4 waited for the top of the heave
     assert np.abs(np.diff(meas[:, 0, 8])).max() > 6.0  # world 0's yaw wrapped
