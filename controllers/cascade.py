@@ -67,6 +67,7 @@ from controllers.takeoff import (
     pivot_collective_cap,
     pivot_duration,
     pivot_feet,
+    pivot_level,
     pivot_levers,
     pivot_moment_collective,
     pivot_reference,
@@ -496,13 +497,9 @@ class QuadrotorCascade:
         tau_x = p1 * self._roll.update(roll_ref, roll, roll_rate, roll_acc)
         tau_y = p2 * self._pitch.update(pitch_ref, pitch, pitch_rate, pitch_acc)
         tau_z = p3 * self._yaw.update(yaw_ref, yaw, reference.yaw_rate, reference.yaw_accel)
-        tau_x, tau_y, tau_z = pivot_torques(
-            tau_x,
-            tau_y,
-            tau_z,
-            downhill(self._rest_euler[0], self._rest_euler[1]),
-            len(self._pivot_feet) == 2,
-        )
+        n = downhill(self._rest_euler[0], self._rest_euler[1])
+        pair = len(self._pivot_feet) == 2
+        tau_x, tau_y, tau_z = pivot_torques(tau_x, tau_y, tau_z, n, pair)
         rotation = pivot_rotation(self._rest_euler, (roll, pitch, yaw_measured))
         cap = pivot_collective_cap(
             self._pivot_slope, rotation, params.weight, tk.pivot_friction, tk.pivot_hold
@@ -538,7 +535,7 @@ class QuadrotorCascade:
             self._pivot_feet,
             tk.foot[2],
         )
-        level = abs(roll) < tk.level_tolerance and abs(pitch) < tk.level_tolerance
+        level = pivot_level(roll, pitch, n, pair, tk.level_tolerance)
         self._level_held = self._level_held + self.dt if level else 0.0
         self._pivot_time += self.dt
         self._own[0] = f_achieved

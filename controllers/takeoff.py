@@ -78,6 +78,7 @@ __all__ = [
     "pivot_collective_cap",
     "pivot_duration",
     "pivot_feet",
+    "pivot_level",
     "pivot_levers",
     "pivot_moment_collective",
     "pivot_reference",
@@ -400,6 +401,18 @@ def pivot_torques(
     ax, ay = -n[1], n[0]
     about = tau_x * ax + tau_y * ay
     return about * ax, about * ay, 0.0
+
+
+def pivot_level(
+    roll: float, pitch: float, n: tuple[float, float], pair: bool, tolerance: float
+) -> bool:
+    """Level enough to lift off: ``|roll|, |pitch| < tolerance`` (rad); on a foot ``pair``
+    only the tilt about the tipping axis (small angles, ``n`` = :func:`downhill`). The
+    feet set the other, the deck's own tilt about that axis, which a moving deck changes
+    and :func:`pivot_torques` does not fight; the flight after lift-off levels it."""
+    if pair:
+        return abs(roll * -n[1] + pitch * n[0]) < tolerance
+    return abs(roll) < tolerance and abs(pitch) < tolerance
 
 
 def pivot_levers(

@@ -78,6 +78,7 @@ from controllers.kernel.takeoff import (
     pivot_collective_cap,
     pivot_duration,
     pivot_feet,
+    pivot_level,
     pivot_levers,
     pivot_moment_collective,
     pivot_reference,
@@ -151,6 +152,17 @@ def begin_pivot(p: np.ndarray, s: np.ndarray, m: np.ndarray) -> None:
 
 
 @kernel_jit
+def _tipping(s: np.ndarray) -> tuple:
+    """The downhill direction at rest (:func:`downhill`) and whether the vehicle pivots
+    on a foot pair."""
+    nx, ny = downhill(s[S_REST + 3], s[S_REST + 4])
+    feet = 0.0
+    for k in range(4):
+        feet += s[S_PIVOT_FEET + k]
+    return nx, ny, feet == 2.0
+
+
+@kernel_jit
 def _pivot_torques(
     p: np.ndarray, s: np.ndarray, f: np.ndarray, m: np.ndarray, r: np.ndarray, wrench: np.ndarray
 ) -> tuple:
@@ -178,13 +190,8 @@ def _pivot_torques(
     wrench[3] = p[P_INERTIA + 2] * channel_update(
         p, s, f, 5, yaw_ref, yaw, r[R_YAW_RATE], r[R_YAW_ACCEL]
     )
-    nx, ny = downhill(s[S_REST + 3], s[S_REST + 4])
-    feet = 0.0
-    for k in range(4):
-        feet += s[S_PIVOT_FEET + k]
-    wrench[1], wrench[2], wrench[3] = pivot_torques(
-        wrench[1], wrench[2], wrench[3], nx, ny, feet == 2.0
-    )
+    nx, ny, pair = _tipping(s)
+    wrench[1], wrench[2], wrench[3] = pivot_torques(wrench[1], wrench[2], wrench[3], nx, ny, pair)
     return roll_ref, pitch_ref
 
 
@@ -237,7 +244,8 @@ def pivot_update(
     feet = s[S_PIVOT_FEET : S_PIVOT_FEET + 4]
     s[S_SLIP] = foot_slip(rest, pose, feet, p[P_FOOT], p[P_FOOT + 1], p[P_FOOT + 2])
     tolerance = p[P_LEVEL_TOLERANCE]
-    level = abs(roll) < tolerance and abs(pitch) < tolerance
+    nx, ny, pair = _tipping(s)
+    level = pivot_level(roll, pitch, nx, ny, pair, tolerance)
     s[S_LEVEL_HELD] = s[S_LEVEL_HELD] + p[P_DT] if level else 0.0
     s[S_PIVOT_TIME] += p[P_DT]
     s[S_THRUST] = wrench[0]

@@ -23,6 +23,7 @@ __all__ = [
     "pivot_collective_cap",
     "pivot_duration",
     "pivot_feet",
+    "pivot_level",
     "pivot_levers",
     "pivot_moment_collective",
     "pivot_reference",
@@ -189,6 +190,17 @@ def slip_governor(slip: float, slip_yield: float, slip_limit: float) -> float:
     """Fraction of the collective cap left after a slide of ``slip`` m
     (``controllers.takeoff.slip_governor``)."""
     return min(1.0, max(0.0, (slip_limit - slip) / (slip_limit - slip_yield)))
+
+
+@kernel_jit
+def pivot_level(
+    roll: float, pitch: float, nx: float, ny: float, pair: bool, tolerance: float
+) -> bool:
+    """Level enough to lift off; on a foot ``pair`` only about the tipping axis
+    (``controllers.takeoff.pivot_level``)."""
+    if pair:
+        return abs(roll * -ny + pitch * nx) < tolerance
+    return abs(roll) < tolerance and abs(pitch) < tolerance
 
 
 @kernel_jit

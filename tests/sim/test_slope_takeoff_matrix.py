@@ -1,0 +1,116 @@
+"""The slope take-off matrix (docs/slope_takeoff.md, "Measured"), a representative subset
+on seeds neither the tuning (0-19), the studies (21-24, 31-33, 41-43) nor the table
+(51-53) used: the pivot (``takeoff.mode: pivot``) meets the goals in roll, pitch and both,
+with no gust and with a 3 N gust uphill or downhill, and on the heaving offshore deck;
+beyond the slope that friction allows it ends on the deck with a clear abort.
+
+The limits are the quasi-static ones of the doc, recomputed here from the geometry
+(``models/quadrotor.xml``) and not from any run."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+import quadsim
+
+SLIP_MAX_M = 0.005
+LEVEL_WITHIN_S = 0.8
+DRIFT_MAX_M = 0.25
+HOVER_WITHIN_S = 3.0
+DURATION_S = 6.0
+WEIGHT_N = 2.0 * 9.81
+COM_LEVER_M, ROTOR_LEVER_M, HEIGHT_M = 0.15, 0.15 + 0.35 / math.sqrt(2.0), 0.14
+"""Across a foot pair: COM and farthest rotor downhill of the uphill feet, COM height."""
+
+
+def breakout_limit_deg(mu: float, downhill_gust_n: float) -> float:
+    """Steepest roll slope (deg) whose breakout (all four feet down, the collective that
+    just balances the weight's moment about the uphill feet) friction ``mu`` holds against
+    the weight and a horizontal downhill gust."""
+
+    def holds(s: float) -> bool:
+        thrust = WEIGHT_N * (COM_LEVER_M * math.cos(s) + HEIGHT_M * math.sin(s)) / ROTOR_LEVER_M
+        in_plane = WEIGHT_N * math.sin(s) + downhill_gust_n * math.cos(s)
+        normal = WEIGHT_N * math.cos(s) - downhill_gust_n * math.sin(s) - thrust
+        return in_plane <= mu * normal
+
+    deg = 0.0
+    while holds(math.radians(deg + 0.01)):
+        deg += 0.01
+    return deg
+
+
+def _takeoff(
+    scenario: str, controller: str, seed: int, roll: float = 0.0, pitch: float = 0.0, gust=0.0
+) -> dict:
+    overrides = ["controller.overrides.takeoff.mode=pivot"]
+    if scenario == "slope_deck":
+        ux, uy = -math.tan(math.radians(pitch)), math.tan(math.radians(roll))  # uphill
+        size = math.hypot(ux, uy)
+        gx, gy = gust * ux / size, gust * uy / size
+        overrides += [
+            f"deck.roll_deg={roll}",
+            f"deck.pitch_deg={pitch}",
+            f"disturbances.0.force=[{gx:.6f}, {gy:.6f}, 0.0]",
+        ]
+    result = quadsim.run(
+        scenario, controller=controller, seed=seed, duration=DURATION_S, overrides=overrides
+    )
+    assert result.status == "ok", result.reason
+    return quadsim.evaluate(result)["takeoff"]
+
+
+def test_the_stated_limits_follow_from_the_geometry() -> None:
+    """The doc's numbers: 24.7 deg at mu = 1 and 20.3 at the design friction 0.75 with no
+    gust; 17.3 deg at mu = 1 against a 3 N downhill gust."""
+    assert breakout_limit_deg(1.0, 0.0) == pytest.approx(24.7, abs=0.05)
+    assert breakout_limit_deg(0.75, 0.0) == pytest.approx(20.3, abs=0.05)
+    assert breakout_limit_deg(1.0, 3.0) == pytest.approx(17.3, abs=0.05)
+
+
+@pytest.mark.parametrize(
+    ("controller", "roll", "pitch", "gust", "seed"),
+    [
+        ("rbf-adrc", 15.0, 0.0, -3.0, 61),  # downhill gust during the breakout
+        ("ladrc", 10.0, 0.0, 3.0, 62),
+        ("ap-adrc", 0.0, 15.0, 0.0, 63),  # pitch slope
+        ("rbf-adrc", 20.0, 0.0, 0.0, 64),  # just inside the design limit, 20.3 deg
+        ("rbf-adrc", 10.0, 10.0, 0.0, 65),  # both: one corner foot
+    ],
+)
+def test_pivot_meets_the_goals_within_the_limit(
+    controller: str, roll: float, pitch: float, gust: float, seed: int
+) -> None:
+    t = _takeoff("slope_deck", controller, seed, roll, pitch, gust)
+    _assert_clean(t)
+
+
+def test_pivot_meets_the_goals_on_the_heaving_offshore_deck() -> None:
+    _assert_clean(_takeoff("offshore_deck", "rbf-adrc", 66))
+
+
+def _assert_clean(t: dict) -> None:
+    assert t["liftoff_time_s"] is not None and t["abort"] is None, t["problems"]
+    assert t["foot_slip_m"] <= SLIP_MAX_M
+    assert t["recontacts"] == 0
+    assert t["time_to_level_s"] is not None and t["time_to_level_s"] <= LEVEL_WITHIN_S
+    assert t["drift_m"] <= DRIFT_MAX_M
+    assert t["time_to_hover_s"] is not None and t["time_to_hover_s"] <= HOVER_WITHIN_S
+
+
+def test_beyond_the_friction_limit_the_take_off_is_refused_on_the_deck() -> None:
+    """25 deg > 20.3 (design friction): refused before the rotors spin."""
+    t = _takeoff("slope_deck", "rbf-adrc", 67, roll=25.0)
+    assert t["abort"] == "cannot_level" and t["liftoff_time_s"] is None
+    assert t["foot_slip_m"] <= 0.001
+
+
+def test_beyond_the_gust_limit_the_pivot_ends_slid_on_the_deck() -> None:
+    """20 deg against a 3 N downhill gust > 17.3 deg (mu = 1): the feet slide, the slide
+    takes the thrust away and the take-off ends ``slid``, on its feet, not tumbling."""
+    assert 20.0 > breakout_limit_deg(1.0, 3.0)  # premise: beyond what the feet can hold
+    t = _takeoff("slope_deck", "rbf-adrc", 68, roll=20.0, gust=-3.0)
+    assert t["abort"] == "slid" and t["liftoff_time_s"] is None
+    assert t["foot_slip_m"] <= 2.0 * SLIP_MAX_M
