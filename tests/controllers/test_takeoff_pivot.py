@@ -11,8 +11,10 @@ import numpy as np
 import pytest
 from scipy.optimize import linprog
 
+from controllers import takeoff as rt
 from controllers.config import load_parameter_set
 from controllers.interface import Measurement, Reference
+from controllers.kernel import takeoff as kt
 from controllers.kernel.mixer import mix_airmode as kernel_mix_airmode
 from controllers.kernel.pack import pack
 from controllers.mixer import Mixer
@@ -151,6 +153,41 @@ def test_moment_collective_is_the_statics_of_the_breakout(
     assert got == pytest.approx(_breakout_by_moments(roll, pitch, weight), rel=1e-4)
     level = pivot_moment_collective(slope, slope, weight, a, lever, foot[1] + foot[2])
     assert level == pytest.approx(weight * a / lever)  # once level: the COM's lever alone
+
+
+def test_new_pivot_functions_equal_their_reference() -> None:
+    """``controllers.kernel.takeoff`` against ``controllers.takeoff`` to round-off, on random
+    resting poses: levers, moment collective, tipping torques, level test, slip governor."""
+    rng = np.random.default_rng(5)
+    cfg = TakeoffConfig()
+    allocation = Mixer(VehicleParams()).matrix
+    rotors = tuple((-float(allocation[2, i]), float(allocation[1, i])) for i in range(4))
+    mask = np.empty(4)
+    for _ in range(300):
+        roll, pitch = rng.normal(0.0, 0.25, 2)
+        kt.pivot_feet(roll, pitch, cfg.foot[0], cfg.foot[1], mask)
+        feet = rt.pivot_feet(roll, pitch, cfg.foot)
+        n = rt.downhill(roll, pitch)
+        assert kt.downhill(roll, pitch) == pytest.approx(n, rel=1e-12, abs=1e-15)
+        levers = rt.pivot_levers(roll, pitch, feet, rotors)
+        got = kt.pivot_levers(roll, pitch, mask, cfg.foot[0], allocation.ravel())
+        assert got == pytest.approx(levers, rel=1e-12)
+        slope, rotation = abs(roll) + abs(pitch), rng.uniform(0.0, 0.5)
+        args = (slope, rotation, 19.6, *levers, 0.14)
+        assert kt.pivot_moment_collective(*args) == pytest.approx(
+            rt.pivot_moment_collective(*args), rel=1e-12
+        )
+        tau = tuple(rng.normal(0.0, 1.0, 3))
+        pair = len(feet) == 2
+        want = rt.pivot_torques(*tau, n, pair)
+        assert kt.pivot_torques(*tau, *n, pair) == pytest.approx(want, rel=1e-12, abs=1e-15)
+        tilt = tuple(rng.normal(0.0, 0.01, 2))
+        assert kt.pivot_level(*tilt, *n, pair, 0.01) == rt.pivot_level(*tilt, n, pair, 0.01)
+        slip = rng.uniform(0.0, 0.005)
+        want = rt.slip_governor(slip, 0.002, 0.004)
+        assert kt.slip_governor(slip, 0.002, 0.004) == pytest.approx(want, rel=1e-12)
+    assert rt.pivot_torques(1.0, 2.0, 3.0, (0.0, -1.0), True) == (1.0, 0.0, 0.0)  # roll axis
+    assert rt.slip_governor(0.003, 0.002, 0.004) == pytest.approx(0.5)
 
 
 def test_foot_slip_ignores_rolling_about_the_uphill_feet_and_sees_a_slide() -> None:

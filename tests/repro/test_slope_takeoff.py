@@ -49,7 +49,7 @@ def test_pivot_meets_the_slope_goals(
 
 
 def test_beyond_the_limit_the_pivot_aborts_on_the_deck() -> None:
-    t = _takeoff("rbf-adrc", 20.0, 0.0, 24)
+    t = _takeoff("rbf-adrc", 25.0, 0.0, 24)  # beyond 20.3 deg, the design-friction limit
     assert t["abort"] in ("slid", "cannot_level")
     assert t["liftoff_time_s"] is None  # stayed on its feet: no hop, no tumble
     assert t["foot_slip_m"] <= SLIP_MAX_M

@@ -110,7 +110,7 @@ def test_beyond_the_friction_limit_the_take_off_is_refused_on_the_deck() -> None
 def test_beyond_the_gust_limit_the_pivot_ends_slid_on_the_deck() -> None:
     """20 deg against a 3 N downhill gust > 17.3 deg (mu = 1): the feet slide, the slide
     takes the thrust away and the take-off ends ``slid``, on its feet, not tumbling."""
-    assert 20.0 > breakout_limit_deg(1.0, 3.0)  # premise: beyond what the feet can hold
+    assert breakout_limit_deg(1.0, 3.0) < 20.0  # premise: beyond what the feet can hold
     t = _takeoff("slope_deck", "rbf-adrc", 68, roll=20.0, gust=-3.0)
     assert t["abort"] == "slid" and t["liftoff_time_s"] is None
     assert t["foot_slip_m"] <= 2.0 * SLIP_MAX_M
