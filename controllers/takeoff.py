@@ -421,18 +421,24 @@ def pivot_levers(
     feet: tuple[tuple[float, float, float], ...],
     rotors: tuple[tuple[float, float], ...],
 ) -> tuple[float, float]:
-    """(a, L), m: how far the COM and the farthest rotor lie downhill of the pivot feet.
+    """(a, L), m: the COM's distance downhill of the pivot feet, and the thrust's lever.
 
-    Measured in the body plane along the downhill direction ``n``, the body-frame
-    horizontal part of gravity at rest, ``(sin pitch, -sin roll cos pitch)`` normalised
-    (``-y`` on a level deck, where any direction serves); ``a = max(-f . n)`` over the pivot
-    ``feet`` (body-frame centres), ``L = a + max(r . n)`` over the ``rotors`` (body (x, y)).
-    Across a foot pair of Table 1's vehicle ``a = 0.15``, ``L = 0.397``; on the diagonal
-    ``0.212``, ``0.562`` (docs/slope_takeoff.md, "The slope limit").
+    Along the downhill direction ``n`` in the body plane (:func:`downhill`): ``a = max(-f .
+    n)`` over the pivot ``feet`` (body-frame centres). ``L`` is the moment about the feet
+    per newton of the least collective that carries a pure tipping torque with no yaw:
+    thrusts ``c / 4 + k g_i`` with ``g_i = r_i . n`` over the ``rotors`` (body (x, y); this
+    distribution has no collective, no yaw and its torque about the tipping axis, for
+    either layout), ``k`` as large as keeps every rotor >= 0, so ``L = a + sum g_i^2 / (4
+    max(-g_i))``. Across a foot pair of Table 1's vehicle ``a = 0.15``, ``L = 0.397`` (the
+    downhill pair carries it all); on the diagonal ``a = 0.212``, ``L = 0.387``: the
+    corner rotor (0.562 m out) carries half, the two side rotors (on the axis through the
+    COM) a quarter each, to balance its reaction torque (docs/slope_takeoff.md, "The slope
+    limit").
     """
     nx, ny = downhill(rest_roll, rest_pitch)
     a = max(-(f[0] * nx + f[1] * ny) for f in feet)
-    return a, a + max(r[0] * nx + r[1] * ny for r in rotors)
+    g = [r[0] * nx + r[1] * ny for r in rotors]
+    return a, a + sum(v * v for v in g) / (len(g) * max(-v for v in g))
 
 
 def pivot_moment_collective(

@@ -207,8 +207,8 @@ def pivot_level(
 def pivot_levers(
     rest_roll: float, rest_pitch: float, mask: np.ndarray, span: float, allocation: np.ndarray
 ) -> tuple:
-    """(a, L), m: the COM's and the farthest rotor's distance downhill of the pivot feet
-    (``mask``) (``controllers.takeoff.pivot_levers``); the rotors' body (x, y) are read from
+    """(a, L), m: the COM's distance downhill of the pivot feet (``mask``) and the thrust's
+    lever (``controllers.takeoff.pivot_levers``); the rotors' body (x, y) are read from
     ``allocation`` (16,), A row-major (``tau_x = y_i T_i``, ``tau_y = -x_i T_i``)."""
     nx, ny = downhill(rest_roll, rest_pitch)
     a = -np.inf
@@ -216,10 +216,13 @@ def pivot_levers(
         if mask[k] != 0.0:
             sx, sy = _SIGNS[k]
             a = max(a, -(sx * span * nx + sy * span * ny))
-    reach = -np.inf
+    total = 0.0
+    worst = -np.inf
     for i in range(4):
-        reach = max(reach, -allocation[8 + i] * nx + allocation[4 + i] * ny)
-    return a, a + reach
+        g = -allocation[8 + i] * nx + allocation[4 + i] * ny
+        total += g * g
+        worst = max(worst, -g)
+    return a, a + total / (4.0 * worst)
 
 
 @kernel_jit

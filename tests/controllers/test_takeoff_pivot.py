@@ -115,25 +115,31 @@ ROTORS_X = (
 
 
 def _breakout_by_moments(roll: float, pitch: float, weight: float) -> float:
-    """Second implementation: the collective on the most downhill rotors whose moment
-    about the uphill contact points balances the weight's, from the 3-D geometry at rest."""
+    """Second implementation: the least collective whose moment about the uphill contact
+    points balances the weight's, from the 3-D geometry at rest and the thrusts the
+    attitude-priority mixer gives a pure tipping torque with no yaw at collective demand 0
+    (the least collective that carries it)."""
     span, depth, radius = TakeoffConfig().foot
     r = np.array(rotation_zyx(roll, pitch, 0.0))
     normal = r[:, 2]
     down = np.array([normal[0], normal[1], 0.0])  # the deck normal leans downhill
     down /= np.linalg.norm(down)
-    feet = [
-        r @ np.array([sx * span, sy * span, -depth]) - radius * normal
-        for sx, sy in ((1, 1), (1, -1), (-1, 1), (-1, -1))
-    ]
+    signs = ((1, 1), (1, -1), (-1, 1), (-1, -1))
+    feet = [r @ np.array([sx * span, sy * span, -depth]) - radius * normal for sx, sy in signs]
     contact = max(feet, key=lambda c: -float(c @ down) + 10.0 * float(c[2]))
-    rotors = [r @ np.array([x, y, 0.0]) for x, y in ROTORS_X]
-    rotor = max(rotors, key=lambda p: float(p @ down))
-    axis = np.cross(normal, down)  # the tipping axis through the contact, in the deck plane
+    axis = np.cross(down, normal)  # turning about it raises the downhill side
     axis /= np.linalg.norm(axis)
+    mixer = Mixer(VehicleParams(), thrust_min=0.0, thrust_max=HI)
+    tipping = (r.T @ axis)[:2]
+    thrusts = mixer.mix_airmode(np.array([0.0, *(0.5 * tipping), 0.0]))
+    assert mixer.allocate(thrusts)[3] == pytest.approx(0.0, abs=1e-12)  # premise: no yaw
+    rotors = [r @ np.array([x, y, 0.0]) for x, y in ROTORS_X]
     gravity = float(np.cross(-contact, [0.0, 0.0, -weight]) @ axis)
-    per_newton = float(np.cross(rotor - contact, normal) @ axis)
-    return -gravity / per_newton
+    lift = sum(
+        float(np.cross(p - contact, t * normal) @ axis)
+        for p, t in zip(rotors, thrusts, strict=True)
+    )
+    return -gravity / lift * float(thrusts.sum())
 
 
 @pytest.mark.parametrize(("roll_deg", "pitch_deg"), [(15.0, 0.0), (0.0, 20.0), (10.0, 10.0)])
@@ -145,7 +151,7 @@ def test_moment_collective_is_the_statics_of_the_breakout(
     feet = pivot_feet(roll, pitch, foot)
     a, lever = pivot_levers(roll, pitch, feet, ROTORS_X)
     across = len(feet) == 2  # a foot pair, or one corner foot on the diagonal
-    want = (0.15, 0.397487) if across else (0.212132, 0.562132)  # 10 + 10 deg: near 45 deg
+    want = (0.15, 0.397487) if across else (0.212132, 0.387132)  # 10 + 10 deg: near 45 deg
     assert (a, lever) == pytest.approx(want, rel=1e-3)
     weight = VehicleParams().weight
     slope = math.acos(math.cos(roll) * math.cos(pitch))
