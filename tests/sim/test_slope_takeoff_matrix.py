@@ -21,17 +21,23 @@ DRIFT_MAX_M = 0.25
 HOVER_WITHIN_S = 3.0
 DURATION_S = 6.0
 WEIGHT_N = 2.0 * 9.81
-COM_LEVER_M, ROTOR_LEVER_M, HEIGHT_M = 0.15, 0.15 + 0.35 / math.sqrt(2.0), 0.14
-"""Across a foot pair: COM and farthest rotor downhill of the uphill feet, COM height."""
+ARM_M, SPAN_M, HEIGHT_M = 0.35, 0.15, 0.14
+"""Rotor arm, foot span (body x, y) and COM height above the contact points, m."""
+PAIR = (SPAN_M, SPAN_M + ARM_M / math.sqrt(2.0))
+"""Across a foot pair: the COM's lever and the thrust's (all on the downhill pair), m."""
+DIAGONAL = (SPAN_M * math.sqrt(2.0), SPAN_M * math.sqrt(2.0) + 0.5 * ARM_M)
+"""On one corner foot: the corner rotor (ARM_M beyond the COM) carries half the thrust,
+the side rotors (on the axis through the COM) a quarter each, balancing its yaw."""
 
 
-def breakout_limit_deg(mu: float, downhill_gust_n: float) -> float:
-    """Steepest roll slope (deg) whose breakout (all four feet down, the collective that
-    just balances the weight's moment about the uphill feet) friction ``mu`` holds against
-    the weight and a horizontal downhill gust."""
+def breakout_limit_deg(mu: float, downhill_gust_n: float, levers=PAIR) -> float:
+    """Steepest slope (deg) whose breakout (all four feet down, the collective that just
+    balances the weight's moment about the uphill feet) friction ``mu`` holds against the
+    weight and a horizontal downhill gust."""
+    com, thrust_lever = levers
 
     def holds(s: float) -> bool:
-        thrust = WEIGHT_N * (COM_LEVER_M * math.cos(s) + HEIGHT_M * math.sin(s)) / ROTOR_LEVER_M
+        thrust = WEIGHT_N * (com * math.cos(s) + HEIGHT_M * math.sin(s)) / thrust_lever
         in_plane = WEIGHT_N * math.sin(s) + downhill_gust_n * math.cos(s)
         normal = WEIGHT_N * math.cos(s) - downhill_gust_n * math.sin(s) - thrust
         return in_plane <= mu * normal
@@ -63,11 +69,15 @@ def _takeoff(
 
 
 def test_the_stated_limits_follow_from_the_geometry() -> None:
-    """The doc's numbers: 24.7 deg at mu = 1 and 20.3 at the design friction 0.75 with no
-    gust; 17.3 deg at mu = 1 against a 3 N downhill gust."""
+    """The doc's numbers: across a pair 24.7 deg at mu = 1 and 20.3 at the design friction
+    0.75 with no gust, 17.3 deg at mu = 1 against a 3 N downhill gust; on the diagonal
+    18.4, 14.9 and 11.2 deg."""
     assert breakout_limit_deg(1.0, 0.0) == pytest.approx(24.7, abs=0.05)
     assert breakout_limit_deg(0.75, 0.0) == pytest.approx(20.3, abs=0.05)
     assert breakout_limit_deg(1.0, 3.0) == pytest.approx(17.3, abs=0.05)
+    assert breakout_limit_deg(1.0, 0.0, DIAGONAL) == pytest.approx(18.4, abs=0.05)
+    assert breakout_limit_deg(0.75, 0.0, DIAGONAL) == pytest.approx(14.9, abs=0.05)
+    assert breakout_limit_deg(1.0, 3.0, DIAGONAL) == pytest.approx(11.2, abs=0.05)
 
 
 @pytest.mark.parametrize(
@@ -100,9 +110,16 @@ def _assert_clean(t: dict) -> None:
     assert t["time_to_hover_s"] is not None and t["time_to_hover_s"] <= HOVER_WITHIN_S
 
 
-def test_beyond_the_friction_limit_the_take_off_is_refused_on_the_deck() -> None:
-    """25 deg > 20.3 (design friction): refused before the rotors spin."""
-    t = _takeoff("slope_deck", "rbf-adrc", 67, roll=25.0)
+@pytest.mark.parametrize(("roll", "pitch", "seed"), [(25.0, 0.0, 67), (12.0, 12.0, 69)])
+def test_beyond_the_friction_limit_the_take_off_is_refused_on_the_deck(
+    roll: float, pitch: float, seed: int
+) -> None:
+    """25 deg > 20.3 across a pair, 12 + 12 deg (a 16.9 deg slope) > 14.9 on the diagonal
+    (design friction): refused before the rotors spin."""
+    assert math.degrees(math.acos(math.cos(math.radians(roll)) * math.cos(math.radians(pitch)))) > (
+        breakout_limit_deg(0.75, 0.0, PAIR if pitch == 0.0 else DIAGONAL)
+    )  # premise
+    t = _takeoff("slope_deck", "rbf-adrc", seed, roll=roll, pitch=pitch)
     assert t["abort"] == "cannot_level" and t["liftoff_time_s"] is None
     assert t["foot_slip_m"] <= 0.001
 
