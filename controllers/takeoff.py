@@ -152,7 +152,9 @@ class TakeoffConfig:
     pivot_friction: float = 0.75
     """Friction coefficient the pivot designs for (the feet's is 1): caps the collective
     so the uphill feet would hold the weight's downhill pull with this much friction
-    (:func:`pivot_collective_cap`)."""
+    (:func:`pivot_collective_cap`); a slope whose breakout needs more than that cap
+    (:func:`pivot_moment_collective` at no rotation; beyond 20.3 deg across a foot pair,
+    14.9 deg on the diagonal) is refused at once (``ABORTED_CANNOT_LEVEL``)."""
     pivot_margin: float = 1.5
     """Largest collective during ``PIVOT`` as a multiple of the least whose moment about
     the pivot feet balances the weight's (:func:`pivot_moment_collective`): the surplus
