@@ -61,14 +61,20 @@ from controllers.mixer import Mixer
 from controllers.takeoff import (
     TakeoffConfig,
     TakeoffPhase,
+    downhill,
     foot_slip,
     leashed,
     pivot_collective_cap,
     pivot_duration,
     pivot_feet,
+    pivot_level,
+    pivot_levers,
+    pivot_moment_collective,
     pivot_reference,
     pivot_rotation,
     pivot_step,
+    pivot_torques,
+    slip_governor,
     slope_angle,
 )
 from controllers.targets import attitude_targets
@@ -320,6 +326,7 @@ class QuadrotorCascade:
         self._rest_position = (0.0, 0.0, 0.0)
         self._rest_euler = (0.0, 0.0, 0.0)
         self._pivot_feet: tuple[tuple[float, float, float], ...] = ()
+        self._pivot_levers = (0.0, 1.0)
         self._pivot_duration = 0.0
         self._pivot_slope = 0.0
         self._ramp_start = (0.0, 0.0)
@@ -435,6 +442,9 @@ class QuadrotorCascade:
         self._rest_position = self._pose[:3]
         self._rest_euler = (roll, pitch, yaw)
         self._pivot_feet = pivot_feet(roll, pitch, tk.foot)
+        a = self.mixer.matrix
+        rotors = tuple((-float(a[2, i]), float(a[1, i])) for i in range(4))
+        self._pivot_levers = pivot_levers(roll, pitch, self._pivot_feet, rotors)
         self._pivot_duration = pivot_duration(slope, tk.pivot_rate, tk.pivot_min_time)
         self._pivot_slope = slope
         self._ramp_start = (roll, pitch)
@@ -442,7 +452,12 @@ class QuadrotorCascade:
         self._pivot_time = 0.0
         self._level_held = 0.0
         self._slip = 0.0
-        ok = slope <= tk.max_slope
+        weight = self.params.weight
+        breakout = pivot_moment_collective(
+            slope, 0.0, weight, *self._pivot_levers, tk.foot[1] + tk.foot[2]
+        )
+        held = pivot_collective_cap(slope, 0.0, weight, tk.pivot_friction, tk.pivot_hold)
+        ok = slope <= tk.max_slope and breakout <= held  # else the feet could not hold it
         self._phase = TakeoffPhase.PIVOT if ok else TakeoffPhase.ABORTED_CANNOT_LEVEL
         if not ok:  # refused before any thrust: nothing to set down
             self._pivot_time = math.inf
@@ -482,13 +497,22 @@ class QuadrotorCascade:
         tau_x = p1 * self._roll.update(roll_ref, roll, roll_rate, roll_acc)
         tau_y = p2 * self._pitch.update(pitch_ref, pitch, pitch_rate, pitch_acc)
         tau_z = p3 * self._yaw.update(yaw_ref, yaw, reference.yaw_rate, reference.yaw_accel)
+        n = downhill(self._rest_euler[0], self._rest_euler[1])
+        pair = len(self._pivot_feet) == 2
+        tau_x, tau_y, tau_z = pivot_torques(tau_x, tau_y, tau_z, n, pair)
+        rotation = pivot_rotation(self._rest_euler, (roll, pitch, yaw_measured))
         cap = pivot_collective_cap(
-            self._pivot_slope,
-            pivot_rotation(self._rest_euler, (roll, pitch, yaw_measured)),
-            params.weight,
-            tk.pivot_friction,
-            tk.pivot_hold,
+            self._pivot_slope, rotation, params.weight, tk.pivot_friction, tk.pivot_hold
         )
+        moment = pivot_moment_collective(
+            self._pivot_slope,
+            rotation,
+            params.weight,
+            *self._pivot_levers,
+            tk.foot[1] + tk.foot[2],
+        )
+        cap = min(cap, tk.pivot_margin * moment)
+        cap *= slip_governor(self._slip, tk.slip_yield, tk.slip_limit)  # friction spent
         if not pivoting:  # setting down: the cap fades out over abort_time
             fade = 1.0 - self._pivot_time / tk.abort_time if tk.abort_time > 0.0 else 0.0
             cap *= max(0.0, fade)
@@ -511,7 +535,7 @@ class QuadrotorCascade:
             self._pivot_feet,
             tk.foot[2],
         )
-        level = abs(roll) < tk.level_tolerance and abs(pitch) < tk.level_tolerance
+        level = pivot_level(roll, pitch, n, pair, tk.level_tolerance)
         self._level_held = self._level_held + self.dt if level else 0.0
         self._pivot_time += self.dt
         self._own[0] = f_achieved

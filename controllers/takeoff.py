@@ -71,16 +71,22 @@ __all__ = [
     "TAKEOFF_MODES",
     "TakeoffConfig",
     "TakeoffPhase",
+    "downhill",
     "foot_slip",
     "leashed",
     "min_jerk",
     "pivot_collective_cap",
     "pivot_duration",
     "pivot_feet",
+    "pivot_level",
+    "pivot_levers",
+    "pivot_moment_collective",
     "pivot_reference",
     "pivot_rotation",
     "pivot_step",
+    "pivot_torques",
     "rotation_zyx",
+    "slip_governor",
     "slope_angle",
 ]
 
@@ -146,7 +152,15 @@ class TakeoffConfig:
     pivot_friction: float = 0.75
     """Friction coefficient the pivot designs for (the feet's is 1): caps the collective
     so the uphill feet would hold the weight's downhill pull with this much friction
-    (:func:`pivot_collective_cap`)."""
+    (:func:`pivot_collective_cap`); a slope whose breakout needs more than that cap
+    (:func:`pivot_moment_collective` at no rotation; beyond 20.3 deg across a foot pair,
+    14.9 deg on the diagonal) is refused at once (``ABORTED_CANNOT_LEVEL``)."""
+    pivot_margin: float = 1.5
+    """Largest collective during ``PIVOT`` as a multiple of the least whose moment about
+    the pivot feet balances the weight's (:func:`pivot_moment_collective`): the surplus
+    turns the vehicle, and every newton less leaves the feet more normal force for the
+    downhill pull, a gust and the twist (measured: at the friction cap alone, 14.8 N on a
+    10 deg slope, the feet slid and yawed on some seeds; docs/slope_takeoff.md)."""
     pivot_hold: float = 0.9
     """Largest collective during ``PIVOT``, fraction of the weight: the vehicle stays on
     its feet until ``SPOOLED``."""
@@ -161,6 +175,11 @@ class TakeoffConfig:
     slip_limit: float = 0.004
     """m: horizontal slide of a pivot foot (filtered, rolling removed) that aborts as
     ``ABORTED_SLID``."""
+    slip_yield: float = 0.002
+    """m: from this slide of the pivot feet on, the collective cap shrinks linearly to zero
+    at ``slip_limit`` (:func:`slip_governor`): the feet sliding say the friction is spent
+    (a downhill gust), and less thrust gives them back normal force, so the slide stops
+    short of the abort and the pivot goes on once the pull eases."""
     slip_filter: float = 0.03
     """s: time constant of the first-order filter on the slip estimate (sensor noise)."""
     max_slope: float = 0.5236
@@ -206,6 +225,13 @@ class TakeoffConfig:
         ):
             if not getattr(self, name) >= 0.0:
                 raise ValueError(f"takeoff {name} must be >= 0, got {getattr(self, name)}")
+        if not 0.0 <= self.slip_yield < self.slip_limit:
+            raise ValueError(
+                f"takeoff slip_yield must lie in [0, slip_limit = {self.slip_limit}) m, got "
+                f"{self.slip_yield}"
+            )
+        if not self.pivot_margin >= 1.0:
+            raise ValueError(f"takeoff pivot_margin must be >= 1, got {self.pivot_margin}")
         if not 0.0 < self.pivot_hold <= 1.0 or not self.pivot_friction > 0.0:
             raise ValueError(
                 f"takeoff pivot_hold must lie in (0, 1] and pivot_friction be > 0, got "
@@ -350,6 +376,92 @@ def foot_slip(
         dy = position[1] + c1[1] - rest_position[1] - c0[1] - roll_y
         worst = max(worst, math.hypot(dx, dy))
     return worst
+
+
+def downhill(rest_roll: float, rest_pitch: float) -> tuple[float, float]:
+    """Unit downhill direction in the body plane at rest: the body-frame horizontal part of
+    gravity, ``(sin pitch, -sin roll cos pitch)`` normalised; ``-y`` on a level deck."""
+    nx, ny = math.sin(rest_pitch), -math.sin(rest_roll) * math.cos(rest_pitch)
+    size = math.hypot(nx, ny)
+    return (nx / size, ny / size) if size > 1e-12 else (0.0, -1.0)
+
+
+def pivot_torques(
+    tau_x: float, tau_y: float, tau_z: float, n: tuple[float, float], pair: bool
+) -> tuple[float, float, float]:
+    """The torque (N m) the pivot demands: on a foot ``pair`` only the part about the
+    tipping axis ``e_z x n`` (``n`` = :func:`downhill`), no yaw; else unchanged.
+
+    The two feet hold the other two axes, so a channel there moves nothing: its observer
+    would learn its own command as a disturbance and wind it up (measured: the yaw channel
+    saturated on its feet), and the torque shifts the load between the two feet until the
+    lighter one slides and the vehicle twists. One pivot foot (a diagonal slope) holds
+    nothing but the tipping, so all three pass.
+    """
+    if not pair:
+        return tau_x, tau_y, tau_z
+    ax, ay = -n[1], n[0]
+    about = tau_x * ax + tau_y * ay
+    return about * ax, about * ay, 0.0
+
+
+def pivot_level(
+    roll: float, pitch: float, n: tuple[float, float], pair: bool, tolerance: float
+) -> bool:
+    """Level enough to lift off: ``|roll|, |pitch| < tolerance`` (rad); on a foot ``pair``
+    only the tilt about the tipping axis (small angles, ``n`` = :func:`downhill`). The
+    feet set the other, the deck's own tilt about that axis, which a moving deck changes
+    and :func:`pivot_torques` does not fight; the flight after lift-off levels it."""
+    if pair:
+        return abs(roll * -n[1] + pitch * n[0]) < tolerance
+    return abs(roll) < tolerance and abs(pitch) < tolerance
+
+
+def pivot_levers(
+    rest_roll: float,
+    rest_pitch: float,
+    feet: tuple[tuple[float, float, float], ...],
+    rotors: tuple[tuple[float, float], ...],
+) -> tuple[float, float]:
+    """(a, L), m: the COM's distance downhill of the pivot feet, and the thrust's lever.
+
+    Along the downhill direction ``n`` in the body plane (:func:`downhill`): ``a = max(-f .
+    n)`` over the pivot ``feet`` (body-frame centres). ``L`` is the moment about the feet
+    per newton of the least collective that carries a pure tipping torque with no yaw:
+    thrusts ``c / 4 + k g_i`` with ``g_i = r_i . n`` over the ``rotors`` (body (x, y); this
+    distribution has no collective, no yaw and its torque about the tipping axis, for
+    either layout), ``k`` as large as keeps every rotor >= 0, so ``L = a + sum g_i^2 / (4
+    max(-g_i))``. Across a foot pair of Table 1's vehicle ``a = 0.15``, ``L = 0.397`` (the
+    downhill pair carries it all); on the diagonal ``a = 0.212``, ``L = 0.387``: the
+    corner rotor (0.562 m out) carries half, the two side rotors (on the axis through the
+    COM) a quarter each, to balance its reaction torque (docs/slope_takeoff.md, "The slope
+    limit").
+    """
+    nx, ny = downhill(rest_roll, rest_pitch)
+    a = max(-(f[0] * nx + f[1] * ny) for f in feet)
+    g = [r[0] * nx + r[1] * ny for r in rotors]
+    return a, a + sum(v * v for v in g) / (len(g) * max(-v for v in g))
+
+
+def pivot_moment_collective(
+    slope: float, rotation: float, weight: float, a: float, lever: float, height: float
+) -> float:
+    """Least collective (N) whose moment about the pivot feet balances the weight's.
+
+    After pivoting by ``rotation`` d (rad) on a deck of ``slope`` s the body still leans
+    ``b = s - min(d, s)``; the COM, ``a`` m downhill of the feet and ``height`` h m above
+    their contact points (body frame), has the horizontal lever ``a cos b + h sin b``,
+    and the thrust on the rotors ``lever`` L m downhill acts at L:
+    ``T = W (a cos b + h sin b) / L`` (Table 1: 8.9 N at 15 deg, 7.4 N once level).
+    """
+    b = slope - min(rotation, slope)
+    return weight * (a * math.cos(b) + height * math.sin(b)) / lever
+
+
+def slip_governor(slip: float, slip_yield: float, slip_limit: float) -> float:
+    """Fraction of the collective cap left after a slide of ``slip`` m: 1 up to
+    ``slip_yield``, falling linearly to 0 at ``slip_limit``."""
+    return min(1.0, max(0.0, (slip_limit - slip) / (slip_limit - slip_yield)))
 
 
 def pivot_rotation(

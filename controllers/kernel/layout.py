@@ -109,7 +109,9 @@ P_DECK_GAIN = 84  # dt / (deck_filter + dt), the deck filter's gain
 P_REST_HEIGHT = 85  # m
 P_SETTLE_START = 86  # fraction of the touchdown collective
 P_CONTACT_BAND = 87  # m
-P_CHANNELS = 88
+P_PIVOT_MARGIN = 88  # multiple of the least collective that turns the vehicle on its feet
+P_SLIP_YIELD = 89  # m: the slide from which the collective cap shrinks
+P_CHANNELS = 90
 (
     PC_DT,  # s, the channel's sample time
     PC_KP0,  # designed Kp, 1/s^2 (PID: unused)

@@ -23,6 +23,7 @@ from controllers.kernel.layout import (
     M_POSITION,
     M_VELOCITY,
     P_ABORT_TIME,
+    P_ALLOCATION,
     P_DT,
     P_FOOT,
     P_HEAVE_RISE_LIMIT,
@@ -34,12 +35,14 @@ from controllers.kernel.layout import (
     P_PIVOT_FRICTION,
     P_PIVOT_HOLD,
     P_PIVOT_LEAD,
+    P_PIVOT_MARGIN,
     P_PIVOT_MIN_TIME,
     P_PIVOT_RATE,
     P_PIVOT_SETTLE,
     P_PIVOT_TIMEOUT,
     P_SLIP_GAIN,
     P_SLIP_LIMIT,
+    P_SLIP_YIELD,
     P_WEIGHT,
     PIVOT,
     R_POSITION,
@@ -69,14 +72,20 @@ from controllers.kernel.layout import (
 )
 from controllers.kernel.mixer import allocate, mix, mix_airmode
 from controllers.kernel.takeoff import (
+    downhill,
     foot_slip,
     leashed,
     pivot_collective_cap,
     pivot_duration,
     pivot_feet,
+    pivot_level,
+    pivot_levers,
+    pivot_moment_collective,
     pivot_reference,
     pivot_rotation,
     pivot_step,
+    pivot_torques,
+    slip_governor,
     slope_angle,
 )
 
@@ -102,6 +111,18 @@ def filter_pose(p: np.ndarray, s: np.ndarray, m: np.ndarray) -> None:
 
 
 @kernel_jit
+def _levers(p: np.ndarray, s: np.ndarray) -> tuple:
+    """(a, L) of :func:`pivot_levers` for the resting pose and pivot feet in ``s``."""
+    return pivot_levers(
+        s[S_REST + 3],
+        s[S_REST + 4],
+        s[S_PIVOT_FEET : S_PIVOT_FEET + 4],
+        p[P_FOOT],
+        p[P_ALLOCATION : P_ALLOCATION + 16],
+    )
+
+
+@kernel_jit
 def begin_pivot(p: np.ndarray, s: np.ndarray, m: np.ndarray) -> None:
     """Enter ``PIVOT`` from rest (``QuadrotorCascade._begin_pivot``): the resting pose, the
     pivot feet and the ramp; a slope beyond ``max_slope`` is refused
@@ -118,11 +139,27 @@ def begin_pivot(p: np.ndarray, s: np.ndarray, m: np.ndarray) -> None:
     s[S_PIVOT_TIME] = 0.0
     s[S_LEVEL_HELD] = 0.0
     s[S_SLIP] = 0.0
-    if slope <= p[P_MAX_SLOPE]:
+    weight = p[P_WEIGHT]
+    breakout = pivot_moment_collective(
+        slope, 0.0, weight, *_levers(p, s), p[P_FOOT + 1] + p[P_FOOT + 2]
+    )
+    held = pivot_collective_cap(slope, 0.0, weight, p[P_PIVOT_FRICTION], p[P_PIVOT_HOLD])
+    if slope <= p[P_MAX_SLOPE] and breakout <= held:  # else the feet could not hold it
         s[S_PHASE] = PIVOT
     else:
         s[S_PHASE] = ABORTED_CANNOT_LEVEL
         s[S_PIVOT_TIME] = np.inf
+
+
+@kernel_jit
+def _tipping(s: np.ndarray) -> tuple:
+    """The downhill direction at rest (:func:`downhill`) and whether the vehicle pivots
+    on a foot pair."""
+    nx, ny = downhill(s[S_REST + 3], s[S_REST + 4])
+    feet = 0.0
+    for k in range(4):
+        feet += s[S_PIVOT_FEET + k]
+    return nx, ny, feet == 2.0
 
 
 @kernel_jit
@@ -153,6 +190,8 @@ def _pivot_torques(
     wrench[3] = p[P_INERTIA + 2] * channel_update(
         p, s, f, 5, yaw_ref, yaw, r[R_YAW_RATE], r[R_YAW_ACCEL]
     )
+    nx, ny, pair = _tipping(s)
+    wrench[1], wrench[2], wrench[3] = pivot_torques(wrench[1], wrench[2], wrench[3], nx, ny, pair)
     return roll_ref, pitch_ref
 
 
@@ -180,6 +219,11 @@ def pivot_update(
     cap = pivot_collective_cap(
         s[S_PIVOT_SLOPE], rotation, weight, p[P_PIVOT_FRICTION], p[P_PIVOT_HOLD]
     )
+    moment = pivot_moment_collective(
+        s[S_PIVOT_SLOPE], rotation, weight, *_levers(p, s), p[P_FOOT + 1] + p[P_FOOT + 2]
+    )
+    cap = min(cap, p[P_PIVOT_MARGIN] * moment)
+    cap *= slip_governor(s[S_SLIP], p[P_SLIP_YIELD], p[P_SLIP_LIMIT])  # friction spent
     if not pivoting:  # setting down: the cap fades out over abort_time
         abort_time = p[P_ABORT_TIME]
         fade = 1.0 - s[S_PIVOT_TIME] / abort_time if abort_time > 0.0 else 0.0
@@ -200,7 +244,8 @@ def pivot_update(
     feet = s[S_PIVOT_FEET : S_PIVOT_FEET + 4]
     s[S_SLIP] = foot_slip(rest, pose, feet, p[P_FOOT], p[P_FOOT + 1], p[P_FOOT + 2])
     tolerance = p[P_LEVEL_TOLERANCE]
-    level = abs(roll) < tolerance and abs(pitch) < tolerance
+    nx, ny, pair = _tipping(s)
+    level = pivot_level(roll, pitch, nx, ny, pair, tolerance)
     s[S_LEVEL_HELD] = s[S_LEVEL_HELD] + p[P_DT] if level else 0.0
     s[S_PIVOT_TIME] += p[P_DT]
     s[S_THRUST] = wrench[0]

@@ -153,12 +153,14 @@ takeoff:
   pivot_lead: 0.05  # rad: reference at most this far ahead of the measured attitude (leash)
   pivot_collective: 0.0  # fraction of the weight; airmode raises it to what the torque needs
   pivot_friction: 0.75  # friction the pivot designs for (feet: 1): caps the collective
+  pivot_margin: 1.5  # collective cap: this x the least whose moment turns the vehicle on its feet (1.25 stalled short of level)
   pivot_hold: 0.9  # collective cap in PIVOT, fraction of the weight
   pivot_mixer: airmode  # torque first during PIVOT (collective_first: the flight mixer)
   level_tolerance: 0.01  # rad: level on the pivot
   pivot_settle: 0.1  # s level before lift-off may start
   pivot_timeout: 1.5  # s after the ramp: not level -> ABORTED_CANNOT_LEVEL
   slip_limit: 0.004  # m horizontal slide of a pivot foot -> ABORTED_SLID
+  slip_yield: 0.002  # m: from this slide on the collective cap shrinks, to zero at slip_limit
   slip_filter: 0.03  # s, filter on the slip estimate
   max_slope: 0.5236  # rad (30 deg): refused at once beyond
   heave_rise_limit: 0.02  # m/s: lift off only when the deck is not rising faster

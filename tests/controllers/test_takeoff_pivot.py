@@ -11,8 +11,10 @@ import numpy as np
 import pytest
 from scipy.optimize import linprog
 
+from controllers import takeoff as rt
 from controllers.config import load_parameter_set
 from controllers.interface import Measurement, Reference
+from controllers.kernel import takeoff as kt
 from controllers.kernel.mixer import mix_airmode as kernel_mix_airmode
 from controllers.kernel.pack import pack
 from controllers.mixer import Mixer
@@ -24,6 +26,9 @@ from controllers.takeoff import (
     TakeoffPhase,
     foot_slip,
     pivot_collective_cap,
+    pivot_feet,
+    pivot_levers,
+    pivot_moment_collective,
     pivot_step,
     rotation_zyx,
 )
@@ -98,6 +103,97 @@ def test_collective_cap_is_the_friction_limit() -> None:
             assert in_plane == pytest.approx(mu * normal)  # on the edge of the cone
     assert pivot_collective_cap(0.3, 0.3, weight, mu, hold=0.9) == pytest.approx(0.9 * weight)
     assert pivot_collective_cap(math.atan(mu) + 0.01, 0.0, weight, mu, hold=0.9) == 0.0
+
+
+ROTORS_X = (
+    (0.247487, -0.247487),
+    (0.247487, 0.247487),
+    (-0.247487, 0.247487),
+    (-0.247487, -0.247487),
+)
+"""Body (x, y) of the four rotors, "x" layout, Table 1 (``models/quadrotor.xml``)."""
+
+
+def _breakout_by_moments(roll: float, pitch: float, weight: float) -> float:
+    """Second implementation: the least collective whose moment about the uphill contact
+    points balances the weight's, from the 3-D geometry at rest and the thrusts the
+    attitude-priority mixer gives a pure tipping torque with no yaw at collective demand 0
+    (the least collective that carries it)."""
+    span, depth, radius = TakeoffConfig().foot
+    r = np.array(rotation_zyx(roll, pitch, 0.0))
+    normal = r[:, 2]
+    down = np.array([normal[0], normal[1], 0.0])  # the deck normal leans downhill
+    down /= np.linalg.norm(down)
+    signs = ((1, 1), (1, -1), (-1, 1), (-1, -1))
+    feet = [r @ np.array([sx * span, sy * span, -depth]) - radius * normal for sx, sy in signs]
+    contact = max(feet, key=lambda c: -float(c @ down) + 10.0 * float(c[2]))
+    axis = np.cross(down, normal)  # turning about it raises the downhill side
+    axis /= np.linalg.norm(axis)
+    mixer = Mixer(VehicleParams(), thrust_min=0.0, thrust_max=HI)
+    tipping = (r.T @ axis)[:2]
+    thrusts = mixer.mix_airmode(np.array([0.0, *(0.5 * tipping), 0.0]))
+    assert mixer.allocate(thrusts)[3] == pytest.approx(0.0, abs=1e-12)  # premise: no yaw
+    rotors = [r @ np.array([x, y, 0.0]) for x, y in ROTORS_X]
+    gravity = float(np.cross(-contact, [0.0, 0.0, -weight]) @ axis)
+    lift = sum(
+        float(np.cross(p - contact, t * normal) @ axis)
+        for p, t in zip(rotors, thrusts, strict=True)
+    )
+    return -gravity / lift * float(thrusts.sum())
+
+
+@pytest.mark.parametrize(("roll_deg", "pitch_deg"), [(15.0, 0.0), (0.0, 20.0), (10.0, 10.0)])
+def test_moment_collective_is_the_statics_of_the_breakout(
+    roll_deg: float, pitch_deg: float
+) -> None:
+    roll, pitch = math.radians(roll_deg), math.radians(pitch_deg)
+    foot = TakeoffConfig().foot
+    feet = pivot_feet(roll, pitch, foot)
+    a, lever = pivot_levers(roll, pitch, feet, ROTORS_X)
+    across = len(feet) == 2  # a foot pair, or one corner foot on the diagonal
+    want = (0.15, 0.397487) if across else (0.212132, 0.387132)  # 10 + 10 deg: near 45 deg
+    assert (a, lever) == pytest.approx(want, rel=1e-3)
+    weight = VehicleParams().weight
+    slope = math.acos(math.cos(roll) * math.cos(pitch))
+    got = pivot_moment_collective(slope, 0.0, weight, a, lever, foot[1] + foot[2])
+    assert got == pytest.approx(_breakout_by_moments(roll, pitch, weight), rel=1e-4)
+    level = pivot_moment_collective(slope, slope, weight, a, lever, foot[1] + foot[2])
+    assert level == pytest.approx(weight * a / lever)  # once level: the COM's lever alone
+
+
+def test_new_pivot_functions_equal_their_reference() -> None:
+    """``controllers.kernel.takeoff`` against ``controllers.takeoff`` to round-off, on random
+    resting poses: levers, moment collective, tipping torques, level test, slip governor."""
+    rng = np.random.default_rng(5)
+    cfg = TakeoffConfig()
+    allocation = Mixer(VehicleParams()).matrix
+    rotors = tuple((-float(allocation[2, i]), float(allocation[1, i])) for i in range(4))
+    mask = np.empty(4)
+    for _ in range(300):
+        roll, pitch = rng.normal(0.0, 0.25, 2)
+        kt.pivot_feet(roll, pitch, cfg.foot[0], cfg.foot[1], mask)
+        feet = rt.pivot_feet(roll, pitch, cfg.foot)
+        n = rt.downhill(roll, pitch)
+        assert kt.downhill(roll, pitch) == pytest.approx(n, rel=1e-12, abs=1e-15)
+        levers = rt.pivot_levers(roll, pitch, feet, rotors)
+        got = kt.pivot_levers(roll, pitch, mask, cfg.foot[0], allocation.ravel())
+        assert got == pytest.approx(levers, rel=1e-12)
+        slope, rotation = abs(roll) + abs(pitch), rng.uniform(0.0, 0.5)
+        args = (slope, rotation, 19.6, *levers, 0.14)
+        assert kt.pivot_moment_collective(*args) == pytest.approx(
+            rt.pivot_moment_collective(*args), rel=1e-12
+        )
+        tau = tuple(rng.normal(0.0, 1.0, 3))
+        pair = len(feet) == 2
+        want = rt.pivot_torques(*tau, n, pair)
+        assert kt.pivot_torques(*tau, *n, pair) == pytest.approx(want, rel=1e-12, abs=1e-15)
+        tilt = tuple(rng.normal(0.0, 0.01, 2))
+        assert kt.pivot_level(*tilt, *n, pair, 0.01) == rt.pivot_level(*tilt, n, pair, 0.01)
+        slip = rng.uniform(0.0, 0.005)
+        want = rt.slip_governor(slip, 0.002, 0.004)
+        assert kt.slip_governor(slip, 0.002, 0.004) == pytest.approx(want, rel=1e-12)
+    assert rt.pivot_torques(1.0, 2.0, 3.0, (0.0, -1.0), True) == (1.0, 0.0, 0.0)  # roll axis
+    assert rt.slip_governor(0.003, 0.002, 0.004) == pytest.approx(0.5)
 
 
 def test_foot_slip_ignores_rolling_about_the_uphill_feet_and_sees_a_slide() -> None:
@@ -227,6 +323,27 @@ def test_cascade_refuses_a_slope_beyond_max_slope() -> None:
         forces = cascade.update(k * 1e-3, _measure(0.35), Reference(np.array([0, 0, 0.8]), 0.0))
     assert cascade.internals()[names.index("phase")] == TakeoffPhase.ABORTED_CANNOT_LEVEL
     assert np.all(forces == 0.0)
+
+
+def test_a_slope_the_feet_cannot_hold_at_the_breakout_is_refused_at_once() -> None:
+    """``tan s* = mu (L - a) / (L + mu h)`` (docs/slope_takeoff.md): 20.3 deg at the
+    design friction 0.75 across a foot pair; just below it the pivot starts, just above
+    the take-off ends ``ABORTED_CANNOT_LEVEL`` with the rotors never spun up."""
+    mu, (a, lever), h = 0.75, (0.15, 0.397487), 0.14
+    limit = math.atan(mu * (lever - a) / (lever + mu * h))
+    for slope, want in ((limit - 0.005, TakeoffPhase.PIVOT), (limit + 0.005, None)):
+        cascade = _cascade(pivot_friction=mu)
+        cascade.reset(_measure(slope), Reference(position=np.array([0.0, 0.0, 0.7]), yaw=0.0))
+        names = cascade.internal_names
+        spun = 0.0
+        for k in range(150):
+            ref = Reference(np.array([0.0, 0.0, 0.7 + (0.02 if k >= 100 else 0.0)]), 0.0)
+            spun = max(spun, float(cascade.update(k * 1e-3, _measure(slope), ref).sum()))
+        phase = cascade.internals()[names.index("phase")]
+        if want is None:
+            assert phase == TakeoffPhase.ABORTED_CANNOT_LEVEL and spun == 0.0
+        else:
+            assert phase == want and spun > 1.0
 
 
 def test_takeoff_mode_is_validated() -> None:
