@@ -16,9 +16,9 @@ ROOT = Path(__file__).resolve().parents[2]
 README = ROOT / "README.md"
 DOCS = sorted((ROOT / "docs").glob("*.md"))
 PAGES = [README, *DOCS, ROOT / "bench" / "README.md", ROOT / "models" / "README.md"]
-TEST_COMMAND = (
-    "python3 -m venv .venv && .venv/bin/pip install -e '.[test]' && .venv/bin/python -m pytest -q"
-)
+PYTEST = ".venv/bin/python -m pytest -q -n auto --dist worksteal"
+"""The suite on every core (pytest-xdist; docs/development.md)."""
+TEST_COMMAND = f"python3 -m venv .venv && .venv/bin/pip install -e '.[test]' && {PYTEST}"
 REPO_DIRS = ("docs/", "models/", "scenarios/", "examples/", "controllers/", "quadsim/", "bench/")
 _SOURCES = (".py", ".yaml", ".xml", ".md", ".sh", "/")
 LINK = re.compile(r"!?\[[^\]]*\]\(([^)\s]+)\)")
@@ -46,6 +46,8 @@ def test_readme_is_short() -> None:
 
 def test_quick_start_keeps_the_ci_test_command() -> None:
     assert TEST_COMMAND in README.read_text(encoding="utf-8").splitlines()
+    ci = (ROOT / ".ci" / "run").read_text(encoding="utf-8").splitlines()
+    assert ci[-1].endswith(f"&& {PYTEST}")  # CI runs the suite exactly as the README says
 
 
 @pytest.mark.parametrize("page", PAGES, ids=lambda p: str(p.relative_to(ROOT)))

@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 import pyarrow as pa
 import pytest
+import rerun as rr
 from rerun.chunk import RrdReader
 
 from controllers.vehicle import VehicleParams
@@ -239,9 +240,8 @@ def test_default_blueprint_is_embedded(run_dir: Path) -> None:
     assert [3.0, 2.0] in shares  # the 3-D scene takes the larger share
 
 
-def test_a_30_s_run_at_1_khz_is_written_well_under_a_second(tmp_path: Path) -> None:
-    scenario, _ = load_scenario(DOCUMENT)
-    n = 30_000
+def _synthetic(n: int) -> Telemetry:
+    """``n`` rows at 1 kHz of a helix, constant rotor forces and internals equal to t."""
     tel = Telemetry(n, _ConstantThrust.internal_names)
     tel.rows = n
     t = np.arange(n) * 1e-3
@@ -250,10 +250,32 @@ def test_a_30_s_run_at_1_khz_is_written_well_under_a_second(tmp_path: Path) -> N
     tel.columns["position"][:] = np.column_stack([np.sin(t), np.cos(t), t])
     tel.columns["rotor_force"][:] = 4.9
     tel.columns["internals"][:] = t[:, None]
-    start = time.perf_counter()
-    write_recording(tel, scenario, tmp_path / "long.rrd")
-    elapsed = time.perf_counter() - start
-    assert elapsed < 1.0, f"{elapsed:.2f} s"
+    return tel
+
+
+def test_a_long_run_is_written_in_as_many_calls_as_a_short_one(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Whole columns go to rerun at once: a 30 s run at 1 kHz takes no more ``log`` or
+    ``send_columns`` calls than a 0.3 s one (a per-row loop would take 100x more)."""
+    scenario, _ = load_scenario(DOCUMENT)
+    calls: list[str] = []
+    for method in ("log", "send_columns"):
+        original = getattr(rr.RecordingStream, method)
+
+        def counted(self, *args, _original=original, _method=method, **kwargs):
+            calls.append(_method)
+            return _original(self, *args, **kwargs)
+
+        monkeypatch.setattr(rr.RecordingStream, method, counted)
+    counts = []
+    for n in (300, 30_000):
+        calls.clear()
+        write_recording(_synthetic(n), scenario, tmp_path / f"{n}.rrd")
+        counts.append((calls.count("log"), calls.count("send_columns")))
+        assert (tmp_path / f"{n}.rrd").stat().st_size > 0
+    assert counts[0] == counts[1]
+    assert counts[0][1] > 0  # premise: the columns were counted
 
 
 def _free_port() -> int:
