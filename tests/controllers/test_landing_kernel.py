@@ -19,7 +19,8 @@ from controllers.reference import build_reference_controller
 from controllers.vehicle import VehicleParams
 
 DT = 0.001  # s
-SAMPLES = 4000
+SAMPLES = 2700
+CONTACT = 2.1  # s: the measured height above the resting height reaches 0
 NAMES = ["ladrc", "ap-adrc", "rbf-adrc", "pid"]
 OFFSET = (0.5, -0.3, 1.0)  # m, the reference relative to the deck centre
 LANDING = LandingConfig(
@@ -28,7 +29,7 @@ LANDING = LandingConfig(
     approach_time=0.5,
     hold_time=0.2,
     descent_ramp=0.2,
-    wait_max=1.0,
+    wait_max=0.3,
     settle_time=0.3,
 )
 TOL = {"rtol": 1e-9, "atol": 1e-9}
@@ -37,7 +38,10 @@ TOL = {"rtol": 1e-9, "atol": 1e-9}
 def _signals() -> tuple[np.ndarray, np.ndarray]:
     """Packed measurements (samples, 15) and references (samples, 12): a deck heaving
     0.3 m at 1.3 rad/s tracked by the reference (with noise), a vehicle whose measured
-    height above the resting height falls from 1 m to 0 at 3 s and then rests."""
+    height above the resting height falls from 1 m to 0 at :data:`CONTACT` and then rests.
+    The descent begins by ``start + approach_time + hold_time + wait_max`` = 1.2 s and its
+    reference reaches the deck about 0.8 s later, so the contact at 2.1 s starts TOUCHDOWN
+    and LANDED follows ``settle_time`` later, 0.3 s before the last sample."""
     t = np.arange(SAMPLES) * DT
     rng = np.random.default_rng(3)
     w, a = 1.3, 0.3
@@ -51,12 +55,12 @@ def _signals() -> tuple[np.ndarray, np.ndarray]:
     ref[:, 2] += deck + rng.normal(0.0, 0.005, SAMPLES)
     ref[:, 6] = deck_rate + rng.normal(0.0, 0.01, SAMPLES)
     ref[:, 10] = deck_accel + rng.normal(0.0, 0.05, SAMPLES)
-    above = np.clip(1.0 - t / 3.0, 0.0, None) * OFFSET[2]
+    above = np.clip(1.0 - t / CONTACT, 0.0, None) * OFFSET[2]
     meas = np.zeros((SAMPLES, 15))
     meas[:, 0] = OFFSET[0] * above
     meas[:, 1] = OFFSET[1] * above
     meas[:, 2] = deck + LANDING.rest_height + above
-    meas[:, 5] = deck_rate - np.where(t < 3.0, OFFSET[2] / 3.0, 0.0)
+    meas[:, 5] = deck_rate - np.where(t < CONTACT, OFFSET[2] / CONTACT, 0.0)
     meas[:, 6:9] = rng.normal(0.0, 0.01, (SAMPLES, 3))
     meas[:, 0:6] += rng.normal(0.0, 0.002, (SAMPLES, 6))
     return meas, ref

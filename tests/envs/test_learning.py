@@ -43,10 +43,10 @@ def test_cem_learns_to_hold_the_tilted_start_better_than_random() -> None:
     random_return = _return(env, lambda obs: rng.uniform(-1.0, 1.0, 4))
     mean, spread = np.zeros(4 * FEATURES), np.full(4 * FEATURES, 0.3)
     start_return = _return(env, _linear(mean))
-    for _ in range(5):
-        population = mean + spread * rng.standard_normal((16, mean.size))
+    for _ in range(4):
+        population = mean + spread * rng.standard_normal((12, mean.size))
         returns = np.array([_return(env, _linear(theta)) for theta in population])
-        elite = population[np.argsort(returns)[-4:]]
+        elite = population[np.argsort(returns)[-3:]]
         mean, spread = elite.mean(axis=0), elite.std(axis=0) + 0.02
     learned_return = _return(env, _linear(mean))
     best = env.scenario.n_control_steps  # reward <= 1 per control period

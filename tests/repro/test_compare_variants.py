@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from quadsim.cli.main import main
+from quadsim.sinks.run_folder import read_run
 
 
 def test_ground_effect_variant_column(tmp_path: Path, capsys) -> None:
@@ -26,7 +27,10 @@ def test_ground_effect_variant_column(tmp_path: Path, capsys) -> None:
     assert code == 0
     header = (tmp_path / "comparison.md").read_text().split("| metric |")[1].splitlines()[0]
     assert "`ladrc`" in header and "`ladrc/no-ge`" in header
-    assert (tmp_path / "runs" / "ladrc--no-ge" / "metrics.json").is_file()
+    run = read_run(tmp_path / "runs" / "ladrc--no-ge")  # a complete run folder
+    assert run.info["controller"] == "ladrc"
+    assert run.info["document"]["vehicle"]["ground_effect"]["enabled"] is False
+    assert (run.path / "metrics.json").is_file()
     assert "--variant no-ge:vehicle.ground_effect.enabled=false" in capsys.readouterr().out
 
 

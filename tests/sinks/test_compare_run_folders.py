@@ -1,4 +1,5 @@
-"""``quadsim compare`` keeps each run's folder; render, view and export take it."""
+"""``quadsim compare`` keeps each run's folder; render, view and export take it. (A variant's
+run folder: ``tests/repro/test_compare_variants.py``.)"""
 
 from __future__ import annotations
 
@@ -17,21 +18,18 @@ SMALL = ["--width", "160", "--height", "120", "--no-shadows", "--quiet"]
 @pytest.fixture(scope="module")
 def compared(tmp_path_factory: pytest.TempPathFactory) -> Path:
     out = tmp_path_factory.mktemp("compare")
-    variant = ["--variant", "no-ge:vehicle.ground_effect.enabled=false"]
-    assert main([*COMPARE, *variant, "--out", str(out)]) == 0
+    assert main([*COMPARE, "--out", str(out)]) == 0
     return out
 
 
 def test_each_compared_run_is_a_complete_run_folder(compared: Path) -> None:
-    for label, folder in (("ladrc", "ladrc"), ("pid", "pid"), ("ladrc", "ladrc--no-ge")):
-        run = read_run(compared / "runs" / folder)
+    for label in ("ladrc", "pid"):
+        run = read_run(compared / "runs" / label)
         assert run.info["controller"] == label
         assert run.telemetry.rows == 300  # 0.3 s at 1 kHz
         metrics = json.loads((run.path / "metrics.json").read_text(encoding="utf-8"))
         assert metrics["run"]["controller"] == label
         assert (run.path / "plots" / "fig6_position.png").is_file()
-    document = read_run(compared / "runs" / "ladrc--no-ge").info["document"]
-    assert document["vehicle"]["ground_effect"]["enabled"] is False
 
 
 def test_export_and_render_take_a_compared_run(compared: Path) -> None:
