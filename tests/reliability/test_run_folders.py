@@ -76,9 +76,10 @@ def _never_called(*args, **kwargs):
     raise AssertionError("simulated although the output folder was refused")
 
 
-def test_existing_run_is_refused_unless_overwrite(tmp_path: Path, capsys) -> None:
-    out = tmp_path / "run"
-    assert run_cli([*HOVER, "--out", str(out)], capsys)[0] == 0
+def test_existing_run_is_refused_unless_overwrite(
+    pristine_run: Path, tmp_path: Path, capsys
+) -> None:
+    out = _copy(pristine_run, tmp_path)  # a finished run of HOVER
     first = (out / "complete.json").read_text()
     code, err = run_cli([*HOVER, "--out", str(out), "--seed", "1"], capsys)
     assert_user_error(code, err, "already holds a run", "--overwrite")

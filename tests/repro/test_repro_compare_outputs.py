@@ -20,6 +20,7 @@ def test_comparison_writes_table_csv_metrics_and_plots(tmp_path: Path) -> None:
         metrics = json.loads((tmp_path / "runs" / c / "metrics.json").read_text(encoding="utf-8"))
         assert metrics["schema"] == "quadsim.metrics/1"
         assert metrics["run"]["controller"] == c
+        assert (tmp_path / "runs" / c / "plots" / "fig6_position.png").is_file()  # its own figures
     # the step window (2 s) opened inside the run: its rows are in the table
     assert "window 1 (2-2.5 s)" in table
     assert "**" in table  # some row has a best value marked

@@ -78,7 +78,8 @@ def test_cli_writes_one_png_per_parameter_and_rejects_typos(
     png = tmp_path / "sweep_disturbances.0.force.1.png"
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert main(["plot-sweep", str(tmp_path), "--metric", "takeoff.slipm"]) == 2
-    assert "did you mean 'takeoff.slip_m'" in capsys.readouterr().err
+    err = " ".join(capsys.readouterr().err.split())  # one paragraph, wrapped at 100 columns
+    assert "did you mean 'takeoff.slip_m'" in err
     assert main(["plot-sweep", str(tmp_path / "missing")]) == 2
 
 

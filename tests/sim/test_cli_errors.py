@@ -48,6 +48,7 @@ def test_bad_yaml_file(tmp_path: Path, capsys) -> None:
     path = tmp_path / "broken.yaml"
     path.write_text("name: x\nduration: [\n")
     code, err = _run(["scenario", str(path)], capsys)
+    err = " ".join(err.split())  # one paragraph, wrapped at 100 columns after the path
     assert code == 2 and "broken.yaml" in err and "not valid YAML" in err
 
 
@@ -61,7 +62,8 @@ def test_console_script_exits_2_without_traceback(tmp_path: Path) -> None:
         timeout=120,
     )
     assert proc.returncode == 2
-    assert "vehicle.actuators" in proc.stderr and "did you mean 'ideal'" in proc.stderr
+    err = " ".join(proc.stderr.split())  # one paragraph, wrapped at 100 columns
+    assert "vehicle.actuators" in err and "did you mean 'ideal'" in err
     assert "Traceback" not in proc.stderr
 
 

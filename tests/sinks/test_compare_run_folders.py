@@ -1,5 +1,6 @@
-"""``quadsim compare`` keeps each run's folder; render, view and export take it. (A variant's
-run folder: ``tests/repro/test_compare_variants.py``.)"""
+"""``quadsim compare`` keeps each run's folder; render, view and export take it. (The runs'
+plots: ``tests/repro/test_repro_compare_outputs.py``; a variant's run folder:
+``tests/repro/test_compare_variants.py``.)"""
 
 from __future__ import annotations
 
@@ -18,7 +19,7 @@ SMALL = ["--width", "160", "--height", "120", "--no-shadows", "--quiet"]
 @pytest.fixture(scope="module")
 def compared(tmp_path_factory: pytest.TempPathFactory) -> Path:
     out = tmp_path_factory.mktemp("compare")
-    assert main([*COMPARE, "--out", str(out)]) == 0
+    assert main([*COMPARE, "--no-plots", "--out", str(out)]) == 0
     return out
 
 
@@ -29,7 +30,6 @@ def test_each_compared_run_is_a_complete_run_folder(compared: Path) -> None:
         assert run.telemetry.rows == 300  # 0.3 s at 1 kHz
         metrics = json.loads((run.path / "metrics.json").read_text(encoding="utf-8"))
         assert metrics["run"]["controller"] == label
-        assert (run.path / "plots" / "fig6_position.png").is_file()
 
 
 def test_export_and_render_take_a_compared_run(compared: Path) -> None:
@@ -51,7 +51,7 @@ def test_compare_refuses_to_replace_runs_unasked(
 ) -> None:
     before = (compared / "runs" / "ladrc" / "telemetry.npz").stat().st_mtime_ns
     assert main([*COMPARE, "--out", str(compared)]) == 2
-    err = capsys.readouterr().err
+    err = " ".join(capsys.readouterr().err.split())  # one paragraph, wrapped at 100 columns
     assert "already holds a run" in err and "--overwrite" in err
     assert (compared / "runs" / "ladrc" / "telemetry.npz").stat().st_mtime_ns == before
     assert main([*COMPARE, "--no-plots", "--overwrite", "--out", str(compared)]) == 0

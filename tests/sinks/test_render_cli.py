@@ -42,7 +42,7 @@ def test_render_names_the_video_after_its_camera_and_refuses_to_overwrite(
     before = first.read_bytes()
     capsys.readouterr()
     assert main(["render", str(run_dir), "--speed", "2", *SMALL]) == 2
-    err = capsys.readouterr().err
+    err = " ".join(capsys.readouterr().err.split())  # one paragraph, wrapped at 100 columns
     assert "video_track.mp4 exists" in err and "--overwrite" in err
     assert first.read_bytes() == before
     assert main(["render", str(run_dir), "--speed", "2", "--overwrite", *SMALL]) == 0
