@@ -46,11 +46,16 @@ def test_exploding_gain_diverges_with_reason_and_outputs(tmp_path: Path, capsys)
     assert (tmp_path / "metrics.json").is_file()
 
 
+SWEEP_SEEDS = 40
+"""Cases of the interrupted sweep: enough that it is still running when the signal comes
+(a 10 s hover case takes about 0.3 s)."""
+
+
 def test_sigint_mid_sweep_keeps_finished_cases_and_resumes(tmp_path: Path) -> None:
     spec = tmp_path / "spec.yaml"
     spec.write_text(
-        "name: tiny\nbase: hover\noverrides: [duration=2]\ncontrollers: [ladrc]\n"
-        "seeds: [0, 1, 2, 3, 4, 5, 6, 7]\n"
+        "name: tiny\nbase: hover\noverrides: [duration=10]\ncontrollers: [ladrc]\n"
+        f"seeds: {list(range(SWEEP_SEEDS))}\n"
     )
     out = tmp_path / "sweep"
     proc = start_cli(["sweep", str(spec), "--out", str(out), "--quiet"], tmp_path)
@@ -61,7 +66,7 @@ def test_sigint_mid_sweep_keeps_finished_cases_and_resumes(tmp_path: Path) -> No
     assert proc.returncode == 130
     assert "resume" in stderr
     rows = [json.loads(line) for line in log.read_text().splitlines()]
-    assert 2 <= len(rows) < 8 and all(r["status"] == "ok" for r in rows)
+    assert 2 <= len(rows) < SWEEP_SEEDS and all(r["status"] == "ok" for r in rows)
     again = start_cli(["sweep", str(spec), "--out", str(out), "--quiet"], tmp_path)
     stdout, stderr = again.communicate(timeout=300)
     assert again.returncode == 0, stderr
