@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 
-from controllers.kernel.jit import kernel_jit
+from controllers.kernel.jit import kernel_jit, kernel_jit_internal
 
 __all__ = [
     "attitude_targets",
@@ -29,7 +29,7 @@ __all__ = [
 _TWO_PI = 2.0 * math.pi
 
 
-@kernel_jit
+@kernel_jit_internal
 def sign(x: float) -> float:
     """Signum with sign(0) = 0 (Han 2009)."""
     if x > 0.0:
@@ -94,7 +94,7 @@ def leso_step(
     )
 
 
-@kernel_jit
+@kernel_jit_internal
 def ladrc_law(
     v1: float,
     v2: float,
@@ -116,7 +116,7 @@ def ladrc_law(
     return min(max(u_raw, u_min), u_max)
 
 
-@kernel_jit
+@kernel_jit_internal
 def deadzone(e: float, delta: float) -> float:
     """sign(e) max(|e| - delta, 0) (``controllers.adaptive``)."""
     if e > delta:
@@ -138,7 +138,7 @@ def wrap_angle(angle: float) -> float:
     return r
 
 
-@kernel_jit
+@kernel_jit_internal
 def rebased_offset(o0: float, v0: float, t: float, bandwidth: float) -> tuple:
     """Critically damped decay from ``o(0) = o0``, ``o'(0) = v0``: offset, rate and
     acceleration at ``t`` (``controllers.cascade.rebased_offset``)."""
@@ -150,7 +150,7 @@ def rebased_offset(o0: float, v0: float, t: float, bandwidth: float) -> tuple:
     return o * decay, rate * decay, -w * (c + rate) * decay
 
 
-@kernel_jit
+@kernel_jit_internal
 def takeover_offset(
     o0: float, v0: float, t: float, hold_time: float, hold_bandwidth: float, return_bw: float
 ) -> tuple:

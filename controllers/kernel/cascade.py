@@ -20,7 +20,7 @@ import numpy as np
 
 from controllers.kernel.blocks import attitude_targets, takeover_offset, wrap_angle
 from controllers.kernel.channels import channel_apply, channel_reset, channel_update
-from controllers.kernel.jit import kernel_jit
+from controllers.kernel.jit import kernel_jit, kernel_jit_internal
 from controllers.kernel.landing import landing_reference
 from controllers.kernel.layout import (
     ABORTED_CANNOT_LEVEL,
@@ -98,7 +98,7 @@ _IDLE, _PIVOT_LAW, _FLIGHT_LAW = 0, 1, 2
 (``controllers.kernel.pivot``), or the flight cascade (``SPOOLED``, ``FLYING``)."""
 
 
-@kernel_jit
+@kernel_jit_internal
 def _reset_world(p: np.ndarray, s: np.ndarray, f: np.ndarray, m: np.ndarray, r: np.ndarray) -> None:
     """``QuadrotorCascade._reset``: every channel from the measurement ``m``, roll/pitch
     references level, the yaw reference the short way round; the slip monitor's filtered
@@ -124,7 +124,7 @@ def _reset_world(p: np.ndarray, s: np.ndarray, f: np.ndarray, m: np.ndarray, r: 
     s[S_OFFSET_TIME] = 0.0
 
 
-@kernel_jit
+@kernel_jit_internal
 def _spool(p: np.ndarray, s: np.ndarray, f: np.ndarray, m: np.ndarray, r: np.ndarray) -> int:
     """The IDLE sample (``QuadrotorCascade._ground_phase``): channels re-initialised, the
     pose filtered in pivot mode; at spool-up ``SPOOLED`` or, in pivot mode, the pivot
@@ -147,7 +147,7 @@ def _spool(p: np.ndarray, s: np.ndarray, f: np.ndarray, m: np.ndarray, r: np.nda
     return _FLIGHT_LAW
 
 
-@kernel_jit
+@kernel_jit_internal
 def _ground_phase(p: np.ndarray, s: np.ndarray, f: np.ndarray, m: np.ndarray, r: np.ndarray) -> int:
     """Advance the take-off state machine (``QuadrotorCascade._ground_phase``); returns
     what flies this sample: :data:`_IDLE`, :data:`_PIVOT_LAW` (``PIVOT`` or the set-down
@@ -182,7 +182,7 @@ def _ground_phase(p: np.ndarray, s: np.ndarray, f: np.ndarray, m: np.ndarray, r:
     return _FLIGHT_LAW
 
 
-@kernel_jit
+@kernel_jit_internal
 def _position_loops(
     p: np.ndarray, s: np.ndarray, f: np.ndarray, m: np.ndarray, r: np.ndarray
 ) -> None:
@@ -210,7 +210,7 @@ def _position_loops(
     s[S_H + 2] = hz + p[P_GRAVITY]
 
 
-@kernel_jit
+@kernel_jit_internal
 def _settle(
     t: float,
     p: np.ndarray,
@@ -242,7 +242,7 @@ def _settle(
             forces[i] = p[P_IDLE_THRUST]
 
 
-@kernel_jit
+@kernel_jit_internal
 def _landing_phase(
     t: float,
     p: np.ndarray,
@@ -276,7 +276,7 @@ def _landing_phase(
     return 1
 
 
-@kernel_jit
+@kernel_jit_internal
 def _step_world(
     t: float,
     p: np.ndarray,
@@ -355,7 +355,7 @@ def _step_world(
     s[S_PITCH_TARGET] = pitch_ref
 
 
-@kernel_jit
+@kernel_jit_internal
 def _write_internals(s: np.ndarray, f: np.ndarray, out: np.ndarray) -> None:
     for k in range(out.shape[0]):
         column = f[F_INTERNALS + k]

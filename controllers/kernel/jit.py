@@ -1,9 +1,22 @@
 """How the kernel is compiled: ``numba.njit(cache=True)`` into a cache keyed by its source.
 
-:func:`kernel_jit` is the one decorator of every compiled function of this package
-(``error_model="numpy"``: a float division by zero gives inf/nan as in numpy instead of
-raising, so a world whose measurements went non-finite cannot stop the batch; no
-``fastmath``: IEEE arithmetic, as the scalar reference).
+:func:`kernel_jit` is the decorator of every compiled function of this package that Python
+calls, :func:`kernel_jit_internal` of those only compiled code calls (``error_model="numpy"``:
+a float division by zero gives inf/nan as in numpy instead of raising, so a world whose
+measurements went non-finite cannot stop the batch; no ``fastmath``: IEEE arithmetic, as
+the scalar reference). :func:`cached_jit` is both for any cache folder (the physics kernels
+and the compiled loop use it too).
+
+**Compile time.** The first compile is what a first run waits for, so the dispatchers
+(:class:`KernelDispatcher`) avoid work numba does by default and nothing here needs:
+
+* a call from compiled code is typed on the non-literal argument types: numba would
+  compile a callee once per distinct constant argument (``channel_update(..., 3, ...)``,
+  ``(..., 4, ...)``, ...), here once per signature;
+* no C-callable ``cfunc`` wrapper (no function here is passed as a first-class function);
+* no CPython wrapper for the internal functions (:func:`kernel_jit_internal`): boxing and
+  unboxing of every argument is lowered, optimised and emitted only for what Python calls.
+  Calling an internal function from Python raises ``TypeError``.
 
 **Cache folder.** numba keys a cached function on its own source file only, so editing a
 block in one module would leave a stale compiled caller from another module in the cache.
@@ -31,9 +44,19 @@ from typing import Any, TypeVar
 
 import numba
 from numba.core import config as numba_config
-from numba.core import event
+from numba.core import event, types
+from numba.core.registry import CPUDispatcher
 
-__all__ = ["CACHE_DIR", "COMPILE_MESSAGE", "cache_root", "compile_kernels", "kernel_jit"]
+__all__ = [
+    "CACHE_DIR",
+    "COMPILE_MESSAGE",
+    "KernelDispatcher",
+    "cache_root",
+    "cached_jit",
+    "compile_kernels",
+    "kernel_jit",
+    "kernel_jit_internal",
+]
 
 COMPILE_MESSAGE = "quadsim: compiling the control kernel (first run only) ..."
 """The line printed to stderr when the kernel is compiled rather than loaded."""
@@ -78,14 +101,54 @@ CACHE_DIR = cache_root(_HERE, os.environ) / f"kernel-{_source_hash()}"
 F = TypeVar("F", bound=Callable[..., Any])
 
 
-def kernel_jit(func: F) -> F:
-    """``numba.njit(cache=True, error_model="numpy")`` with the cache in :data:`CACHE_DIR`."""
+class KernelDispatcher(CPUDispatcher):
+    """numba's CPU dispatcher, except that a call from compiled code is typed on the
+    non-literal types of its arguments (module docstring, "Compile time")."""
+
+    def get_call_template(self, args: tuple, kws: dict) -> tuple:
+        """numba's call template for the non-literal ``args`` and ``kws``."""
+        args = tuple(types.unliteral(a) for a in args)
+        kws = {k: types.unliteral(v) for k, v in kws.items()}
+        return super().get_call_template(args, kws)
+
+
+class _InternalDispatcher(KernelDispatcher):
+    """A :class:`KernelDispatcher` without a CPython wrapper: compiled code calls it, Python
+    cannot."""
+
+    def __call__(self, *args: Any, **kws: Any) -> Any:
+        raise TypeError(
+            f"{self.py_func.__qualname__} is compiled without a Python entry point "
+            "(kernel_jit_internal); call it from compiled code, or give it @kernel_jit"
+        )
+
+
+def cached_jit(cache_dir: Path, func: F, *, python: bool = True, **options: Any) -> F:
+    """``numba.njit(cache=True, **options)`` of ``func`` with its cache in ``cache_dir``, on a
+    :class:`KernelDispatcher`; ``python=False``: callable from compiled code only."""
+    targetoptions = {"nopython": True, "boundscheck": None, "no_cfunc_wrapper": True}
+    targetoptions.update(options)
+    if not python:
+        targetoptions["no_cpython_wrapper"] = True
+    kind = KernelDispatcher if python else _InternalDispatcher
     saved = numba_config.CACHE_DIR
-    numba_config.CACHE_DIR = str(CACHE_DIR)
+    numba_config.CACHE_DIR = str(cache_dir)
     try:
-        return numba.njit(cache=True, error_model="numpy")(func)
+        dispatcher = kind(py_func=func, locals={}, targetoptions=targetoptions)
+        dispatcher.enable_caching()
     finally:
         numba_config.CACHE_DIR = saved
+    return dispatcher
+
+
+def kernel_jit(func: F) -> F:
+    """:func:`cached_jit` into :data:`CACHE_DIR` with ``error_model="numpy"``."""
+    return cached_jit(CACHE_DIR, func, error_model="numpy")
+
+
+def kernel_jit_internal(func: F) -> F:
+    """:func:`kernel_jit` for a function only compiled code calls (no CPython wrapper)."""
+    return cached_jit(CACHE_DIR, func, python=False, error_model="numpy")
 
 
 class _FirstCompile(event.Listener):

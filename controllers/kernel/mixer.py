@@ -14,7 +14,7 @@ import math
 
 import numpy as np
 
-from controllers.kernel.jit import kernel_jit
+from controllers.kernel.jit import kernel_jit, kernel_jit_internal
 from controllers.kernel.layout import P_ALLOCATION, P_MIXER, P_THRUST_MAX, P_THRUST_MIN
 
 __all__ = [
@@ -27,7 +27,7 @@ __all__ = [
 ]
 
 
-@kernel_jit
+@kernel_jit_internal
 def _feasible_vertex(
     g0: np.ndarray, g1: np.ndarray, h: np.ndarray, m: int, i: int, j: int, tol: float
 ) -> tuple:
@@ -44,7 +44,7 @@ def _feasible_vertex(
     return True, alpha, beta
 
 
-@kernel_jit
+@kernel_jit_internal
 def lexicographic_max(g0: np.ndarray, g1: np.ndarray, h: np.ndarray, m: int) -> tuple:
     """Lexicographic maximum of (alpha, beta) in [0, 1]^2 subject to the first ``m`` of
     ``g0 alpha + g1 beta <= h`` (``controllers.mixer._lexicographic_max``): the unit box
@@ -81,7 +81,7 @@ def lexicographic_max(g0: np.ndarray, g1: np.ndarray, h: np.ndarray, m: int) -> 
     return min(max(best, 0.0), 1.0), min(max(top_beta, 0.0), 1.0)
 
 
-@kernel_jit
+@kernel_jit_internal
 def priority_fractions(
     base: np.ndarray, roll_pitch: np.ndarray, yaw: np.ndarray, lo: float, hi: float
 ) -> tuple:
@@ -96,7 +96,7 @@ def priority_fractions(
     return lexicographic_max(g0, g1, h, 8)
 
 
-@kernel_jit
+@kernel_jit_internal
 def airmode_fractions(
     f: np.ndarray, roll_pitch: np.ndarray, yaw: np.ndarray, lo: float, hi: float, cap: float
 ) -> tuple:
@@ -122,7 +122,7 @@ def airmode_fractions(
     return lexicographic_max(g0, g1, h, m)
 
 
-@kernel_jit
+@kernel_jit_internal
 def _ideal(p: np.ndarray, wrench: np.ndarray, forces: np.ndarray, lo: float, hi: float) -> bool:
     """``A^-1 wrench`` into ``forces``; True if every rotor is within [lo, hi]."""
     inside = True
@@ -136,7 +136,7 @@ def _ideal(p: np.ndarray, wrench: np.ndarray, forces: np.ndarray, lo: float, hi:
     return inside
 
 
-@kernel_jit
+@kernel_jit_internal
 def _columns(p: np.ndarray, wrench: np.ndarray) -> tuple:
     """The collective column ``f`` of ``A^-1`` and the thrusts of the roll/pitch and of the
     yaw torque demands, each (4,)."""
@@ -190,7 +190,7 @@ def mix_airmode(p: np.ndarray, wrench: np.ndarray, collective_max: float, forces
         forces[i] = min(max(f[i] * collective + rest, lo), hi)
 
 
-@kernel_jit
+@kernel_jit_internal
 def allocate(p: np.ndarray, forces: np.ndarray, wrench: np.ndarray) -> None:
     """The wrench (4,) [F, tau_x, tau_y, tau_z] that rotor thrusts (4,) N produce, into
     ``wrench`` (``controllers.mixer.Mixer.allocate``)."""

@@ -15,7 +15,7 @@ import numpy as np
 
 from controllers.kernel.blocks import wrap_angle
 from controllers.kernel.channels import channel_apply, channel_reset, channel_update
-from controllers.kernel.jit import kernel_jit
+from controllers.kernel.jit import kernel_jit_internal
 from controllers.kernel.layout import (
     ABORTED_CANNOT_LEVEL,
     F_AIRMODE,
@@ -83,7 +83,7 @@ from controllers.kernel.takeoff import (
 __all__ = ["begin_pivot", "filter_pose", "pivot_update"]
 
 
-@kernel_jit
+@kernel_jit_internal
 def filter_pose(p: np.ndarray, s: np.ndarray, m: np.ndarray) -> None:
     """First-order filter (``slip_filter``) of position and attitude for the slip monitor,
     the yaw unwrapped against the filtered one (``QuadrotorCascade._filter_pose``); the
@@ -101,7 +101,7 @@ def filter_pose(p: np.ndarray, s: np.ndarray, m: np.ndarray) -> None:
         s[S_POSE + i] += gain * (pose[i] - s[S_POSE + i])
 
 
-@kernel_jit
+@kernel_jit_internal
 def begin_pivot(p: np.ndarray, s: np.ndarray, m: np.ndarray) -> None:
     """Enter ``PIVOT`` from rest (``QuadrotorCascade._begin_pivot``): the resting pose, the
     pivot feet and the ramp; a slope beyond ``max_slope`` is refused
@@ -125,7 +125,7 @@ def begin_pivot(p: np.ndarray, s: np.ndarray, m: np.ndarray) -> None:
         s[S_PIVOT_TIME] = np.inf
 
 
-@kernel_jit
+@kernel_jit_internal
 def _pivot_torques(
     p: np.ndarray, s: np.ndarray, f: np.ndarray, m: np.ndarray, r: np.ndarray, wrench: np.ndarray
 ) -> tuple:
@@ -156,7 +156,7 @@ def _pivot_torques(
     return roll_ref, pitch_ref
 
 
-@kernel_jit
+@kernel_jit_internal
 def pivot_update(
     p: np.ndarray,
     s: np.ndarray,

@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 
-from controllers.kernel.jit import kernel_jit
+from controllers.kernel.jit import kernel_jit, kernel_jit_internal
 from controllers.kernel.layout import ABORTED_CANNOT_LEVEL, ABORTED_SLID, PIVOT, SPOOLED
 
 __all__ = [
@@ -53,7 +53,7 @@ def rotation_zyx(roll: float, pitch: float, yaw: float) -> np.ndarray:
     return r
 
 
-@kernel_jit
+@kernel_jit_internal
 def _apply(r: np.ndarray, i: int, v0: float, v1: float, v2: float) -> float:
     """Row ``i`` of ``r @ v`` (``controllers.takeoff._apply``)."""
     return r[i, 0] * v0 + r[i, 1] * v1 + r[i, 2] * v2
@@ -70,7 +70,7 @@ def min_jerk(fraction: float) -> tuple:
     return s, ds, dds
 
 
-@kernel_jit
+@kernel_jit_internal
 def pivot_duration(slope: float, pivot_rate: float, pivot_min_time: float) -> float:
     """Length of the attitude ramp, s (``controllers.takeoff.pivot_duration``)."""
     return max(pivot_min_time, slope / pivot_rate)
@@ -96,7 +96,7 @@ def pivot_reference(
     )
 
 
-@kernel_jit
+@kernel_jit_internal
 def leashed(reference: float, measured: float, lead: float) -> float:
     """``reference`` within ``lead`` of ``measured`` (``controllers.takeoff.leashed``)."""
     return min(max(reference, measured - lead), measured + lead)

@@ -36,11 +36,9 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-import numba
 import numpy as np
-from numba.core import config as numba_config
 
-from controllers.kernel.jit import cache_root
+from controllers.kernel.jit import cache_root, cached_jit
 from quadsim.physics import aerodynamics, channel_wrench, rotation_kernels
 from quadsim.physics.aerodynamics import aerodynamic_force_into
 from quadsim.physics.channel_wrench import FRAME_BODY, channel_wrench_into
@@ -77,13 +75,14 @@ _CACHE = cache_root(Path(__file__).resolve().parent, os.environ) / (
 
 
 def _jit(func: Callable[..., Any]) -> Callable[..., Any]:
-    """``numba.njit(cache=True)`` with its cache in the folder keyed by :data:`SOURCES`."""
-    saved = numba_config.CACHE_DIR
-    numba_config.CACHE_DIR = str(_CACHE)
-    try:
-        return numba.njit(cache=True)(func)
-    finally:
-        numba_config.CACHE_DIR = saved
+    """``numba.njit(cache=True)`` with its cache in the folder keyed by :data:`SOURCES`
+    (``controllers.kernel.jit.cached_jit``)."""
+    return cached_jit(_CACHE, func)
+
+
+def _jit_internal(func: Callable[..., Any]) -> Callable[..., Any]:
+    """:func:`_jit` for a function only compiled code calls (no CPython wrapper)."""
+    return cached_jit(_CACHE, func, python=False)
 
 
 BELOW_FLOOR = -0.1
@@ -101,7 +100,7 @@ TIME_EPS = 1e-9
 come out a few ulps short."""
 
 
-@_jit
+@_jit_internal
 def wrap(angle: float) -> float:
     """``angle`` (rad) wrapped into (-pi, pi]: ``pi - ((pi - angle) mod 2 pi)``."""
     return math.pi - (math.pi - angle) % (2.0 * math.pi)
@@ -122,7 +121,7 @@ def measure(qpos: np.ndarray, qvel: np.ndarray, qadr: int, vadr: int, out: np.nd
         _measure_one(i, qpos, qvel, qadr, vadr, out[i])
 
 
-@_jit
+@_jit_internal
 def _measure_one(
     i: int, qpos: np.ndarray, qvel: np.ndarray, qadr: int, vadr: int, out: np.ndarray
 ) -> None:
@@ -150,7 +149,7 @@ def _measure_one(
     out[11] = spin / math.cos(pitch)
 
 
-@_jit
+@_jit_internal
 def _drive_deck_one(
     i: int,
     qpos: np.ndarray,
@@ -209,7 +208,7 @@ def contact_forces(
         )
 
 
-@_jit
+@_jit_internal
 def _contact_one(
     i: int,
     qpos: np.ndarray,
@@ -236,7 +235,7 @@ def _contact_one(
     return (deck if (deck_enabled and touching) else 0.0), floor
 
 
-@_jit
+@_jit_internal
 def _box_top(r0: float, r1: float, r2: float, box: np.ndarray) -> float:
     """Highest point above the deck origin of ``box`` (centre x, y, z, half sizes x, y, z in
     the deck frame) for the deck attitude's bottom row ``(r0, r1, r2)``."""
@@ -275,7 +274,7 @@ def obstacle_top(
         out[i] = top
 
 
-@_jit
+@_jit_internal
 def _rotor_rays_one(
     i: int, qpos: np.ndarray, qadr: int, site_pos: np.ndarray, sites: np.ndarray, axis: np.ndarray
 ) -> None:
@@ -357,7 +356,7 @@ def ground_effect_wrench(
         )  # fmt: skip
 
 
-@_jit
+@_jit_internal
 def _ground_effect_one(
     i: int,
     dist: np.ndarray,
@@ -418,7 +417,7 @@ def liftoff_update(
             )  # fmt: skip
 
 
-@_jit
+@_jit_internal
 def _liftoff_one(
     t: float,
     force: float,
@@ -445,7 +444,7 @@ def _liftoff_one(
     return airborne, low_since, liftoff_time, recontacts
 
 
-@_jit
+@_jit_internal
 def _health_one(
     i: int,
     qpos: np.ndarray,
@@ -553,7 +552,7 @@ MIN_VAL = 1e-15
 """MuJoCo's ``mjMINVAL``: a ray direction component below it is parallel to a face."""
 
 
-@_jit
+@_jit_internal
 def _ray_local(
     pnt: np.ndarray, vec: np.ndarray, pos: np.ndarray, mat: np.ndarray
 ) -> tuple[float, float, float, float, float, float]:
@@ -570,7 +569,7 @@ def _ray_local(
     )
 
 
-@_jit
+@_jit_internal
 def _ray_plane(
     px: float, py: float, pz: float, vx: float, vy: float, vz: float, size: np.ndarray
 ) -> float:
@@ -587,7 +586,7 @@ def _ray_plane(
     return -1.0
 
 
-@_jit
+@_jit_internal
 def _ray_box(
     lpnt: tuple[float, float, float], lvec: tuple[float, float, float], half: np.ndarray
 ) -> float:
@@ -638,7 +637,7 @@ def surface_ray(
     return best
 
 
-@_jit
+@_jit_internal
 def _deck_pose(
     i: int,
     qpos: np.ndarray,
@@ -659,7 +658,7 @@ def _deck_pose(
     frame[2, 0], frame[2, 1], frame[2, 2] = -sp, cp * sr, cp * cr
 
 
-@_jit
+@_jit_internal
 def _out_of_reach(
     i: int, qpos: np.ndarray, index: np.ndarray, params: np.ndarray, surfaces: np.ndarray
 ) -> bool:
@@ -678,7 +677,7 @@ def _out_of_reach(
     return qpos[i, index[I_QADR] + 2] - params[i, P_CLEAR_HEIGHT] > top
 
 
-@_jit
+@_jit_internal
 def _disturbance_one(
     i: int,
     kk: int,
@@ -722,7 +721,7 @@ def _disturbance_one(
             wrench[a] += aero[0, a]
 
 
-@_jit
+@_jit_internal
 def _before_step(
     j: int,
     kk: int,
@@ -818,7 +817,7 @@ def observe(
             reference[i, a] += params[i, P_ORIGIN + a]
 
 
-@_jit
+@_jit_internal
 def _put(out: np.ndarray, c: int, values: np.ndarray) -> int:
     """``values`` into ``out[c:]``; the next free column."""
     for a in range(values.shape[0]):
@@ -826,7 +825,7 @@ def _put(out: np.ndarray, c: int, values: np.ndarray) -> int:
     return c + values.shape[0]
 
 
-@_jit
+@_jit_internal
 def _record(
     r: int,
     i: int,

@@ -28,16 +28,14 @@ import os
 from pathlib import Path
 
 import mujoco
-import numba
 import numpy as np
 from llvmlite import ir
 from numba import types
-from numba.core import config as numba_config
 from numba.extending import intrinsic
 
 from controllers.kernel import cascade
 from controllers.kernel.jit import CACHE_DIR as CONTROLLER_CACHE
-from controllers.kernel.jit import cache_root
+from controllers.kernel.jit import cache_root, cached_jit
 from quadsim.physics import kernels
 
 __all__ = ["mj_step_address", "run_periods"]
@@ -77,12 +75,7 @@ def _mj_step(typingctx, function, model, data):
 
 
 def _compiled(func):
-    saved = numba_config.CACHE_DIR
-    numba_config.CACHE_DIR = str(_cache_dir())
-    try:
-        return numba.njit(cache=True)(func)
-    finally:
-        numba_config.CACHE_DIR = saved
+    return cached_jit(_cache_dir(), func)
 
 
 @_compiled
