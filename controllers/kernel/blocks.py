@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 
-from controllers.kernel.jit import kernel_jit, kernel_jit_internal
+from controllers.kernel.jit import kernel_inline, kernel_jit
 
 __all__ = [
     "attitude_targets",
@@ -29,7 +29,7 @@ __all__ = [
 _TWO_PI = 2.0 * math.pi
 
 
-@kernel_jit_internal
+@kernel_inline
 def sign(x: float) -> float:
     """Signum with sign(0) = 0 (Han 2009)."""
     if x > 0.0:
@@ -39,7 +39,7 @@ def sign(x: float) -> float:
     return 0.0
 
 
-@kernel_jit
+@kernel_inline
 def fhan(x1: float, x2: float, r: float, h0: float) -> float:
     """Han's time-optimal synthesis function (Han 2009, Eq. 11; Qiao et al. 2022, Eq. 13),
     as ``controllers.td.fhan``: acceleration in [-r, r] driving (x1, x2) to the origin."""
@@ -54,7 +54,7 @@ def fhan(x1: float, x2: float, r: float, h0: float) -> float:
     return -r * (a / d - sign(a)) * sa - r * sign(a)
 
 
-@kernel_jit
+@kernel_inline
 def td_step(v1: float, v2: float, v: float, dt: float, r: float, h0: float) -> tuple:
     """One sample of the tracking differentiator towards ``v`` (Qiao et al. 2022, Eq. 13;
     ``controllers.td.TrackingDifferentiator.update``); returns the new (v1, v2)."""
@@ -62,7 +62,7 @@ def td_step(v1: float, v2: float, v: float, dt: float, r: float, h0: float) -> t
     return v1 + dt * v2, v2 + dt * fh
 
 
-@kernel_jit
+@kernel_inline
 def leso_step(
     zoh: bool,
     z1: float,
@@ -94,7 +94,7 @@ def leso_step(
     )
 
 
-@kernel_jit_internal
+@kernel_inline
 def ladrc_law(
     v1: float,
     v2: float,
@@ -116,7 +116,7 @@ def ladrc_law(
     return min(max(u_raw, u_min), u_max)
 
 
-@kernel_jit_internal
+@kernel_inline
 def deadzone(e: float, delta: float) -> float:
     """sign(e) max(|e| - delta, 0) (``controllers.adaptive``)."""
     if e > delta:
@@ -126,7 +126,7 @@ def deadzone(e: float, delta: float) -> float:
     return 0.0
 
 
-@kernel_jit
+@kernel_inline
 def wrap_angle(angle: float) -> float:
     """``angle`` wrapped to (-pi, pi], rad: ``controllers.cascade.wrap_angle`` bit for bit
     (``fmod`` and the one correction by 2 pi are exact, Sterbenz)."""
@@ -138,7 +138,7 @@ def wrap_angle(angle: float) -> float:
     return r
 
 
-@kernel_jit_internal
+@kernel_inline
 def rebased_offset(o0: float, v0: float, t: float, bandwidth: float) -> tuple:
     """Critically damped decay from ``o(0) = o0``, ``o'(0) = v0``: offset, rate and
     acceleration at ``t`` (``controllers.cascade.rebased_offset``)."""
@@ -150,7 +150,7 @@ def rebased_offset(o0: float, v0: float, t: float, bandwidth: float) -> tuple:
     return o * decay, rate * decay, -w * (c + rate) * decay
 
 
-@kernel_jit_internal
+@kernel_inline
 def takeover_offset(
     o0: float, v0: float, t: float, hold_time: float, hold_bandwidth: float, return_bw: float
 ) -> tuple:

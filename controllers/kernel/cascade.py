@@ -20,7 +20,7 @@ import numpy as np
 
 from controllers.kernel.blocks import attitude_targets, takeover_offset, wrap_angle
 from controllers.kernel.channels import channel_apply, channel_reset, channel_update
-from controllers.kernel.jit import kernel_jit, kernel_jit_internal
+from controllers.kernel.jit import kernel_inline, kernel_jit, kernel_jit_internal
 from controllers.kernel.landing import landing_reference
 from controllers.kernel.layout import (
     ABORTED_CANNOT_LEVEL,
@@ -124,7 +124,7 @@ def _reset_world(p: np.ndarray, s: np.ndarray, f: np.ndarray, m: np.ndarray, r: 
     s[S_OFFSET_TIME] = 0.0
 
 
-@kernel_jit_internal
+@kernel_inline
 def _spool(p: np.ndarray, s: np.ndarray, f: np.ndarray, m: np.ndarray, r: np.ndarray) -> int:
     """The IDLE sample (``QuadrotorCascade._ground_phase``): channels re-initialised, the
     pose filtered in pivot mode; at spool-up ``SPOOLED`` or, in pivot mode, the pivot
@@ -182,7 +182,7 @@ def _ground_phase(p: np.ndarray, s: np.ndarray, f: np.ndarray, m: np.ndarray, r:
     return _FLIGHT_LAW
 
 
-@kernel_jit_internal
+@kernel_inline
 def _position_loops(
     p: np.ndarray, s: np.ndarray, f: np.ndarray, m: np.ndarray, r: np.ndarray
 ) -> None:
@@ -355,7 +355,7 @@ def _step_world(
     s[S_PITCH_TARGET] = pitch_ref
 
 
-@kernel_jit_internal
+@kernel_inline
 def _write_internals(s: np.ndarray, f: np.ndarray, out: np.ndarray) -> None:
     for k in range(out.shape[0]):
         column = f[F_INTERNALS + k]

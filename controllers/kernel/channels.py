@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from controllers.kernel.blocks import deadzone, ladrc_law, leso_step, td_step
-from controllers.kernel.jit import kernel_jit_internal
+from controllers.kernel.jit import kernel_inline, kernel_jit_internal
 from controllers.kernel.layout import (
     F_CHANNELS,
     F_HIDDEN,
@@ -84,7 +84,7 @@ from controllers.pid import SATURATION_TOL
 __all__ = ["adapt_gains", "channel_apply", "channel_reset", "channel_update"]
 
 
-@kernel_jit_internal
+@kernel_inline
 def adapt_gains(p: np.ndarray, pc: int, kp: float, kd: float, e1: float, e2: float) -> tuple:
     """One AP-ADRC step of (Kp, Kd) from the errors e1, e2 (Qiao et al. 2022, Eqs. 24-28;
     ``controllers.adaptive.AdaptiveGains.update``). ``pc``: the channel's ``P`` block."""
@@ -102,7 +102,7 @@ def adapt_gains(p: np.ndarray, pc: int, kp: float, kd: float, e1: float, e2: flo
     return kp, kd
 
 
-@kernel_jit_internal
+@kernel_inline
 def _adrc_reset(
     p: np.ndarray, s: np.ndarray, f: np.ndarray, c: int, y0: float, ref0: float, ydot0: float
 ) -> None:
@@ -197,7 +197,7 @@ def _adrc_update(
     return u
 
 
-@kernel_jit_internal
+@kernel_inline
 def _pid_reset(p: np.ndarray, s: np.ndarray, c: int, y0: float, ref0: float, ydot0: float) -> None:
     """``controllers.pid.PidChannel.reset``."""
     pc, sc = P_CHANNELS + c * PC_SIZE, S_CHANNELS + c * SC_SIZE
@@ -212,7 +212,7 @@ def _pid_reset(p: np.ndarray, s: np.ndarray, c: int, y0: float, ref0: float, ydo
     s[sc + SC_PENDING] = 0.0
 
 
-@kernel_jit_internal
+@kernel_inline
 def _pid_update(
     p: np.ndarray,
     s: np.ndarray,
@@ -283,7 +283,7 @@ def channel_update(
     return _adrc_update(p, s, f, c, reference, y, reference_rate, reference_accel)
 
 
-@kernel_jit_internal
+@kernel_inline
 def channel_apply(s: np.ndarray, c: int, u_applied: float) -> None:
     """The control really applied by channel ``c`` after downstream saturation."""
     s[S_CHANNELS + c * SC_SIZE + SC_U_APPLIED] = u_applied

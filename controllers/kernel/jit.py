@@ -16,7 +16,10 @@ and the compiled loop use it too).
 * no C-callable ``cfunc`` wrapper (no function here is passed as a first-class function);
 * no CPython wrapper for the internal functions (:func:`kernel_jit_internal`): boxing and
   unboxing of every argument is lowered, optimised and emitted only for what Python calls.
-  Calling an internal function from Python raises ``TypeError``.
+  Calling an internal function from Python raises ``TypeError``;
+* small helpers (:func:`kernel_inline`) are inlined into their callers (numba
+  ``inline="always"``, the same operations in the same order) instead of being compiled,
+  optimised and emitted as functions of their own, and again inside every caller's module.
 
 **Cache folder.** numba keys a cached function on its own source file only, so editing a
 block in one module would leave a stale compiled caller from another module in the cache.
@@ -54,6 +57,7 @@ __all__ = [
     "cache_root",
     "cached_jit",
     "compile_kernels",
+    "kernel_inline",
     "kernel_jit",
     "kernel_jit_internal",
 ]
@@ -123,13 +127,18 @@ class _InternalDispatcher(KernelDispatcher):
         )
 
 
-def cached_jit(cache_dir: Path, func: F, *, python: bool = True, **options: Any) -> F:
+def cached_jit(
+    cache_dir: Path, func: F, *, python: bool = True, inline: bool = False, **options: Any
+) -> F:
     """``numba.njit(cache=True, **options)`` of ``func`` with its cache in ``cache_dir``, on a
-    :class:`KernelDispatcher`; ``python=False``: callable from compiled code only."""
+    :class:`KernelDispatcher`; ``python=False``: callable from compiled code only;
+    ``inline``: inlined into every compiled caller (Python calls compile it as usual)."""
     targetoptions = {"nopython": True, "boundscheck": None, "no_cfunc_wrapper": True}
     targetoptions.update(options)
     if not python:
         targetoptions["no_cpython_wrapper"] = True
+    if inline:
+        targetoptions["inline"] = "always"
     kind = KernelDispatcher if python else _InternalDispatcher
     saved = numba_config.CACHE_DIR
     numba_config.CACHE_DIR = str(cache_dir)
@@ -149,6 +158,11 @@ def kernel_jit(func: F) -> F:
 def kernel_jit_internal(func: F) -> F:
     """:func:`kernel_jit` for a function only compiled code calls (no CPython wrapper)."""
     return cached_jit(CACHE_DIR, func, python=False, error_model="numpy")
+
+
+def kernel_inline(func: F) -> F:
+    """:func:`kernel_jit` for a small helper, inlined into its compiled callers."""
+    return cached_jit(CACHE_DIR, func, inline=True, error_model="numpy")
 
 
 class _FirstCompile(event.Listener):

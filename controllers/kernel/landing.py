@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from controllers.kernel.jit import kernel_jit_internal
+from controllers.kernel.jit import kernel_inline, kernel_jit_internal
 from controllers.kernel.layout import (
     APPROACH,
     DESCENT,
@@ -54,7 +54,7 @@ __all__ = [
 ]
 
 
-@kernel_jit_internal
+@kernel_inline
 def approach_blend(elapsed: float, duration: float) -> tuple:
     """Minimum-jerk blend fraction and its time derivatives
     (``controllers.landing.approach_blend``)."""
@@ -62,7 +62,7 @@ def approach_blend(elapsed: float, duration: float) -> tuple:
     return s, ds / duration, dds / (duration * duration)
 
 
-@kernel_jit_internal
+@kernel_inline
 def descent_profile(elapsed: float, top: float, bottom: float, speed: float, ramp: float) -> tuple:
     """Height above the deck, rate, acceleration (``controllers.landing.descent_profile``)."""
     if elapsed < ramp:
@@ -78,19 +78,19 @@ def descent_profile(elapsed: float, top: float, bottom: float, speed: float, ram
     return height, rate, accel
 
 
-@kernel_jit_internal
+@kernel_inline
 def touchdown_lead(approach_height: float, speed: float, ramp: float) -> float:
     """s from the descent's start to the resting height (``controllers.landing``)."""
     return approach_height / speed + 0.5 * ramp
 
 
-@kernel_jit_internal
+@kernel_inline
 def descent_ready(deck_rate: float, deck_accel: float, lead: float, quiet_rate: float) -> bool:
     """The touchdown rule (``controllers.landing.descent_ready``)."""
     return abs(deck_rate + deck_accel * lead) <= quiet_rate
 
 
-@kernel_jit_internal
+@kernel_inline
 def in_contact(
     height: float,
     altitude_error: float,

@@ -14,7 +14,7 @@ import math
 
 import numpy as np
 
-from controllers.kernel.jit import kernel_jit, kernel_jit_internal
+from controllers.kernel.jit import kernel_inline, kernel_jit, kernel_jit_internal
 from controllers.kernel.layout import P_ALLOCATION, P_MIXER, P_THRUST_MAX, P_THRUST_MIN
 
 __all__ = [
@@ -27,7 +27,7 @@ __all__ = [
 ]
 
 
-@kernel_jit_internal
+@kernel_inline
 def _feasible_vertex(
     g0: np.ndarray, g1: np.ndarray, h: np.ndarray, m: int, i: int, j: int, tol: float
 ) -> tuple:
@@ -81,7 +81,7 @@ def lexicographic_max(g0: np.ndarray, g1: np.ndarray, h: np.ndarray, m: int) -> 
     return min(max(best, 0.0), 1.0), min(max(top_beta, 0.0), 1.0)
 
 
-@kernel_jit_internal
+@kernel_inline
 def priority_fractions(
     base: np.ndarray, roll_pitch: np.ndarray, yaw: np.ndarray, lo: float, hi: float
 ) -> tuple:
@@ -96,7 +96,7 @@ def priority_fractions(
     return lexicographic_max(g0, g1, h, 8)
 
 
-@kernel_jit_internal
+@kernel_inline
 def airmode_fractions(
     f: np.ndarray, roll_pitch: np.ndarray, yaw: np.ndarray, lo: float, hi: float, cap: float
 ) -> tuple:
@@ -122,7 +122,7 @@ def airmode_fractions(
     return lexicographic_max(g0, g1, h, m)
 
 
-@kernel_jit_internal
+@kernel_inline
 def _ideal(p: np.ndarray, wrench: np.ndarray, forces: np.ndarray, lo: float, hi: float) -> bool:
     """``A^-1 wrench`` into ``forces``; True if every rotor is within [lo, hi]."""
     inside = True
@@ -136,7 +136,7 @@ def _ideal(p: np.ndarray, wrench: np.ndarray, forces: np.ndarray, lo: float, hi:
     return inside
 
 
-@kernel_jit_internal
+@kernel_inline
 def _columns(p: np.ndarray, wrench: np.ndarray) -> tuple:
     """The collective column ``f`` of ``A^-1`` and the thrusts of the roll/pitch and of the
     yaw torque demands, each (4,)."""
@@ -161,7 +161,9 @@ def mix(p: np.ndarray, wrench: np.ndarray, forces: np.ndarray) -> None:
         return
     collective = min(max(wrench[0], 4.0 * lo), 4.0 * hi)
     f, roll_pitch, yaw = _columns(p, wrench)
-    base = f * collective
+    base = np.empty(4)
+    for i in range(4):
+        base[i] = f[i] * collective
     alpha, beta = priority_fractions(base, roll_pitch, yaw, lo, hi)
     for i in range(4):
         forces[i] = min(max(base[i] + alpha * roll_pitch[i] + beta * yaw[i], lo), hi)
@@ -190,7 +192,7 @@ def mix_airmode(p: np.ndarray, wrench: np.ndarray, collective_max: float, forces
         forces[i] = min(max(f[i] * collective + rest, lo), hi)
 
 
-@kernel_jit_internal
+@kernel_inline
 def allocate(p: np.ndarray, forces: np.ndarray, wrench: np.ndarray) -> None:
     """The wrench (4,) [F, tau_x, tau_y, tau_z] that rotor thrusts (4,) N produce, into
     ``wrench`` (``controllers.mixer.Mixer.allocate``)."""

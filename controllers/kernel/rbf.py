@@ -13,7 +13,7 @@ import math
 
 import numpy as np
 
-from controllers.kernel.jit import kernel_jit_internal
+from controllers.kernel.jit import kernel_inline, kernel_jit_internal
 from controllers.kernel.layout import (
     P_NETWORKS,
     PC_NET_BOUND,
@@ -29,13 +29,13 @@ from controllers.kernel.layout import (
 __all__ = ["network_reset", "network_update", "weight_norm"]
 
 
-@kernel_jit_internal
+@kernel_inline
 def _offsets(k: int, hidden: int) -> tuple:
     """(P, S) first columns of network ``k``."""
     return P_NETWORKS + 8 * hidden * k, S_NETWORKS + (5 * hidden + 5) * k
 
 
-@kernel_jit_internal
+@kernel_inline
 def weight_norm(s: np.ndarray, k: int, hidden: int) -> float:
     """sqrt(|W_in|_F^2 + |w_out|^2) of network ``k`` (``RbfNetwork.weight_norm``)."""
     _, sn = _offsets(k, hidden)
@@ -45,7 +45,7 @@ def weight_norm(s: np.ndarray, k: int, hidden: int) -> float:
     return math.sqrt(total)
 
 
-@kernel_jit_internal
+@kernel_inline
 def network_reset(p: np.ndarray, s: np.ndarray, k: int, hidden: int) -> None:
     """Initial weights, cleared activations (``RbfNetwork.reset``)."""
     pn, sn = _offsets(k, hidden)

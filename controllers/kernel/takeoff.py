@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 
-from controllers.kernel.jit import kernel_jit, kernel_jit_internal
+from controllers.kernel.jit import kernel_inline, kernel_jit
 from controllers.kernel.layout import ABORTED_CANNOT_LEVEL, ABORTED_SLID, PIVOT, SPOOLED
 
 __all__ = [
@@ -33,7 +33,7 @@ _SIGNS = ((1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0))
 """(x, y) signs of the four feet, in ``controllers.takeoff.pivot_feet``'s order."""
 
 
-@kernel_jit
+@kernel_inline
 def slope_angle(roll: float, pitch: float) -> float:
     """Tilt of the body z axis from vertical, rad (``controllers.takeoff.slope_angle``)."""
     return math.acos(min(1.0, max(-1.0, math.cos(roll) * math.cos(pitch))))
@@ -53,13 +53,13 @@ def rotation_zyx(roll: float, pitch: float, yaw: float) -> np.ndarray:
     return r
 
 
-@kernel_jit_internal
+@kernel_inline
 def _apply(r: np.ndarray, i: int, v0: float, v1: float, v2: float) -> float:
     """Row ``i`` of ``r @ v`` (``controllers.takeoff._apply``)."""
     return r[i, 0] * v0 + r[i, 1] * v1 + r[i, 2] * v2
 
 
-@kernel_jit
+@kernel_inline
 def min_jerk(fraction: float) -> tuple:
     """``s = 10 u^3 - 15 u^4 + 6 u^5`` and its first two derivatives in ``u``, ``u`` the
     fraction clipped to [0, 1] (``controllers.takeoff.min_jerk``)."""
@@ -70,13 +70,13 @@ def min_jerk(fraction: float) -> tuple:
     return s, ds, dds
 
 
-@kernel_jit_internal
+@kernel_inline
 def pivot_duration(slope: float, pivot_rate: float, pivot_min_time: float) -> float:
     """Length of the attitude ramp, s (``controllers.takeoff.pivot_duration``)."""
     return max(pivot_min_time, slope / pivot_rate)
 
 
-@kernel_jit
+@kernel_inline
 def pivot_reference(
     roll0: float, pitch0: float, roll1: float, pitch1: float, elapsed: float, duration: float
 ) -> tuple:
@@ -96,13 +96,13 @@ def pivot_reference(
     )
 
 
-@kernel_jit_internal
+@kernel_inline
 def leashed(reference: float, measured: float, lead: float) -> float:
     """``reference`` within ``lead`` of ``measured`` (``controllers.takeoff.leashed``)."""
     return min(max(reference, measured - lead), measured + lead)
 
 
-@kernel_jit
+@kernel_inline
 def pivot_feet(
     rest_roll: float, rest_pitch: float, span: float, depth: float, mask: np.ndarray
 ) -> None:
@@ -156,7 +156,7 @@ def foot_slip(
     return worst
 
 
-@kernel_jit
+@kernel_inline
 def pivot_rotation(rest: np.ndarray, roll: float, pitch: float, yaw: float) -> float:
     """Angle between the resting (``rest[3:6]``) and the current body z axes, rad
     (``controllers.takeoff.pivot_rotation``)."""
@@ -168,7 +168,7 @@ def pivot_rotation(rest: np.ndarray, roll: float, pitch: float, yaw: float) -> f
     return math.acos(min(1.0, max(-1.0, cos)))
 
 
-@kernel_jit
+@kernel_inline
 def pivot_collective_cap(
     slope: float, rotation: float, weight: float, friction: float, hold: float
 ) -> float:
@@ -183,7 +183,7 @@ def pivot_collective_cap(
     return max(0.0, min(cap, hold * weight))
 
 
-@kernel_jit
+@kernel_inline
 def pivot_step(
     elapsed: float,
     duration: float,

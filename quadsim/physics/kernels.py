@@ -85,6 +85,11 @@ def _jit_internal(func: Callable[..., Any]) -> Callable[..., Any]:
     return cached_jit(_CACHE, func, python=False)
 
 
+def _jit_inline(func: Callable[..., Any]) -> Callable[..., Any]:
+    """:func:`_jit` for a small helper, inlined into its compiled callers."""
+    return cached_jit(_CACHE, func, inline=True)
+
+
 BELOW_FLOOR = -0.1
 """m: a COM this far below the floor plane (z = 0) has gone through it (a crash)."""
 
@@ -100,7 +105,7 @@ TIME_EPS = 1e-9
 come out a few ulps short."""
 
 
-@_jit_internal
+@_jit_inline
 def wrap(angle: float) -> float:
     """``angle`` (rad) wrapped into (-pi, pi]: ``pi - ((pi - angle) mod 2 pi)``."""
     return math.pi - (math.pi - angle) % (2.0 * math.pi)
@@ -121,7 +126,7 @@ def measure(qpos: np.ndarray, qvel: np.ndarray, qadr: int, vadr: int, out: np.nd
         _measure_one(i, qpos, qvel, qadr, vadr, out[i])
 
 
-@_jit_internal
+@_jit_inline
 def _measure_one(
     i: int, qpos: np.ndarray, qvel: np.ndarray, qadr: int, vadr: int, out: np.ndarray
 ) -> None:
@@ -552,7 +557,7 @@ MIN_VAL = 1e-15
 """MuJoCo's ``mjMINVAL``: a ray direction component below it is parallel to a face."""
 
 
-@_jit_internal
+@_jit_inline
 def _ray_local(
     pnt: np.ndarray, vec: np.ndarray, pos: np.ndarray, mat: np.ndarray
 ) -> tuple[float, float, float, float, float, float]:
@@ -569,7 +574,7 @@ def _ray_local(
     )
 
 
-@_jit_internal
+@_jit_inline
 def _ray_plane(
     px: float, py: float, pz: float, vx: float, vy: float, vz: float, size: np.ndarray
 ) -> float:
@@ -586,7 +591,7 @@ def _ray_plane(
     return -1.0
 
 
-@_jit_internal
+@_jit_inline
 def _ray_box(
     lpnt: tuple[float, float, float], lvec: tuple[float, float, float], half: np.ndarray
 ) -> float:
@@ -703,7 +708,11 @@ def _disturbance_one(
     qadr, vadr = index[I_QADR], index[I_VADR]
     quat = qpos[i : i + 1, qadr + 3 : qadr + 7]
     accel = physics[i : i + 1, kk, j, 15:21]
-    if np.any(accel != 0.0):
+    pushed = False
+    for a in range(6):
+        if accel[0, a] != 0.0:
+            pushed = True
+    if pushed:
         channel_wrench_into(
             channel, accel, params[i : i + 1, P_SCALE : P_SCALE + 6], quat, FRAME_BODY
         )
@@ -754,12 +763,14 @@ def _before_step(
         row = physics[i, kk, j]
         _drive_deck_one(i, qpos, qvel, qfrc_applied, mass, index, row)
         wrench = state[i, S_WRENCH : S_WRENCH + 6]
-        wrench[:] = row[9:15]
+        for a in range(6):
+            wrench[a] = row[9 + a]
         _disturbance_one(
             i, kk, j, qpos, qvel, actuator_force, physics, index, params, channel, aero,
             total, wrench,
         )  # fmt: skip
-        state[i, S_DISTURBANCE : S_DISTURBANCE + 6] = wrench
+        for a in range(6):
+            state[i, S_DISTURBANCE + a] = wrench[a]
         state[i, S_NEAR] = 0.0
         if (
             params[i, P_GROUND_EFFECT] != 0.0
@@ -781,7 +792,8 @@ def _before_step(
             else:
                 state[i, S_NEAR] = 1.0
                 need_rays = True
-        xfrc_applied[i, body, :] = wrench
+        for a in range(6):
+            xfrc_applied[i, body, a] = wrench[a]
     return need_rays
 
 
@@ -818,11 +830,11 @@ def observe(
 
 
 @_jit_internal
-def _put(out: np.ndarray, c: int, values: np.ndarray) -> int:
-    """``values`` into ``out[c:]``; the next free column."""
-    for a in range(values.shape[0]):
-        out[c + a] = values[a]
-    return c + values.shape[0]
+def _put(out: np.ndarray, c: int, values: np.ndarray, start: int, count: int) -> int:
+    """``values[start : start + count]`` into ``out[c:]``; the next free column."""
+    for a in range(count):
+        out[c + a] = values[start + a]
+    return c + count
 
 
 @_jit_internal
@@ -850,21 +862,20 @@ def _record(
     """Telemetry row ``r`` of world ``i``: ``rows[r, i]`` (ROW_WIDTH,) in the order of
     ``quadsim.sim.telemetry.COLUMNS``, ``times``, ``airborne`` and ``rows_internals``."""
     out = rows[r, i]
-    table = physics[i, kk, 0]
     qadr = index[I_QADR]
-    c = _put(out, 0, truth[i, 0:6])  # position, velocity
-    c = _put(out, c, qpos[i, qadr + 3 : qadr + 7])  # quaternion
-    c = _put(out, c, truth[i, 6:15])  # euler, euler_rates, body_rates
-    c = _put(out, c, measured[i, 0:3])
-    c = _put(out, c, measured[i, 6:9])
-    c = _put(out, c, measured[i, 3:6])  # measured velocity
-    c = _put(out, c, measured[i, 9:15])  # measured euler_rates, body_rates
-    c = _put(out, c, reference[i, 0:4])  # reference position, yaw
-    c = _put(out, c, command[i])
+    c = _put(out, 0, truth[i], 0, 6)  # position, velocity
+    c = _put(out, c, qpos[i], qadr + 3, 4)  # quaternion
+    c = _put(out, c, truth[i], 6, 9)  # euler, euler_rates, body_rates
+    c = _put(out, c, measured[i], 0, 3)
+    c = _put(out, c, measured[i], 6, 3)
+    c = _put(out, c, measured[i], 3, 3)  # measured velocity
+    c = _put(out, c, measured[i], 9, 6)  # measured euler_rates, body_rates
+    c = _put(out, c, reference[i], 0, 4)  # reference position, yaw
+    c = _put(out, c, command[i], 0, 4)
     for a in range(4):
         out[c + a] = actuator_force[i, index[I_ACTUATOR + a]]
-    c = _put(out, c + 4, state[i, S_DISTURBANCE : S_DISTURBANCE + 6])  # disturbance
-    c = _put(out, c, table[0:3])  # deck pose
+    c = _put(out, c + 4, state[i], S_DISTURBANCE, 6)  # disturbance
+    c = _put(out, c, physics[i, kk, 0], 0, 3)  # deck pose
     out[c] = state[i, S_DECK_FORCE]
     times[r, i] = t
     airborne[r, i] = flags[i, F_AIRBORNE] != 0
