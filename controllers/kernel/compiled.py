@@ -61,10 +61,21 @@ _STEP_SIGNATURE = (types.float64, _C, _C, _C, _C, _CI, _C, _C)
 _RESET_SIGNATURE = (_C, _C, _C, _C, _CI, _C)
 
 
+_STEP_COMPILE = (
+    "from controllers.kernel import cascade, compiled; "
+    "cascade.step.compile(compiled._STEP_SIGNATURE)"
+)
+"""What a second process runs to compile ``step`` into the cache (``compile_kernels``)."""
+
+
 def ensure_compiled() -> bool:
-    """Load the kernel from its cache or compile it (printing one line to stderr then);
+    """Load the kernel from its cache or compile it (printing one line to stderr then):
+    ``reset`` here, ``step`` in a second process meanwhile, loaded when it is first needed;
     True if it was compiled. Called by :class:`CompiledCascade`."""
-    return compile_kernels([(cascade.reset, _RESET_SIGNATURE), (cascade.step, _STEP_SIGNATURE)])
+    return compile_kernels(
+        [(cascade.reset, _RESET_SIGNATURE)],
+        background=[(cascade.step, types.none(*_STEP_SIGNATURE), _STEP_COMPILE)],
+    )
 
 
 def pack_measurement(measurement: BatchMeasurement | Measurement, out: np.ndarray) -> None:

@@ -19,7 +19,11 @@ and the compiled loop use it too).
   Calling an internal function from Python raises ``TypeError``;
 * small helpers (:func:`kernel_inline`) are inlined into their callers (numba
   ``inline="always"``, the same operations in the same order) instead of being compiled,
-  optimised and emitted as functions of their own, and again inside every caller's module.
+  optimised and emitted as functions of their own, and again inside every caller's module;
+* :func:`compile_kernels` can compile an entry point in a second process (``background``)
+  while this one compiles the rest: a compiled caller is typed from the entry point's
+  known signature and loads it from the cache, once that process has written it, only
+  when the caller is lowered (or when Python first calls it).
 
 **Cache folder.** numba keys a cached function on its own source file only, so editing a
 block in one module would leave a stale compiled caller from another module in the cache.
@@ -39,6 +43,7 @@ from __future__ import annotations
 
 import hashlib
 import os
+import subprocess
 import sys
 import tempfile
 from collections.abc import Callable, Mapping, Sequence
@@ -47,7 +52,7 @@ from typing import Any, TypeVar
 
 import numba
 from numba.core import config as numba_config
-from numba.core import event, types
+from numba.core import event, types, typing
 from numba.core.registry import CPUDispatcher
 
 __all__ = [
@@ -110,10 +115,39 @@ class KernelDispatcher(CPUDispatcher):
     non-literal types of its arguments (module docstring, "Compile time")."""
 
     def get_call_template(self, args: tuple, kws: dict) -> tuple:
-        """numba's call template for the non-literal ``args`` and ``kws``."""
+        """numba's call template for the non-literal ``args`` and ``kws``; from the known
+        signature, without compiling, while a second process compiles it."""
         args = tuple(types.unliteral(a) for a in args)
         kws = {k: types.unliteral(v) for k, v in kws.items()}
+        job = _BACKGROUND.get(self)
+        if job is not None and not kws and args == job[0].args:
+            pysig, args = self._compiler.fold_argument_types(args, kws)
+            name = self.py_func.__name__
+            template = typing.make_concrete_template(
+                f"CallTemplate({name})", key=name, signatures=[job[0]]
+            )
+            return template, pysig, args, {}
         return super().get_call_template(args, kws)
+
+    def compile(self, sig: Any) -> Any:
+        """numba's ``compile``, after loading what a second process compiled (waiting for
+        it; compiling here if it failed)."""
+        job = _BACKGROUND.pop(self, None)
+        if job is not None:
+            job[1].wait()
+            entry = super().compile(job[0].args)
+            self.disable_compile()
+            _READY.add(self)
+            if tuple(sig) == job[0].args:
+                return entry
+        return super().compile(sig)
+
+    def get_overload(self, sig: tuple) -> Any:
+        """numba's compiled overload for the argument types ``sig`` (loaded first if a
+        second process compiles it)."""
+        if self in _BACKGROUND:
+            self.compile(tuple(sig))
+        return super().get_overload(sig)
 
 
 class _InternalDispatcher(KernelDispatcher):
@@ -180,13 +214,52 @@ class _FirstCompile(event.Listener):
         pass
 
 
-def compile_kernels(entries: Sequence[tuple[Any, tuple]]) -> bool:
+def _cached(dispatcher: Any, args: tuple) -> bool:
+    """Whether the cache of ``dispatcher`` holds the argument types ``args`` (True when
+    that cannot be read: then it is compiled here, as without a second process)."""
+    try:
+        cache = dispatcher._cache
+        key = cache._index_key(args, dispatcher.targetctx.codegen())
+        return key in cache._cache_file._load_index()
+    except Exception:  # numba's cache internals: fall back to compiling here
+        return True
+
+
+def _start(dispatcher: Any, signature: Any, command: str) -> None:
+    """Compile ``dispatcher`` for ``signature`` into its cache by ``python -c command``."""
+    env = os.environ | {"PYTHONPATH": os.pathsep.join(p for p in sys.path if p)}
+    process = subprocess.Popen(
+        [sys.executable, "-c", command],
+        env=env,
+        stdin=subprocess.DEVNULL,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+    _BACKGROUND[dispatcher] = (signature, process)
+
+
+def compile_kernels(
+    entries: Sequence[tuple[Any, tuple]], background: Sequence[tuple[Any, Any, str]] = ()
+) -> bool:
     """Compile each ``(dispatcher, signature)`` (from the cache when it holds them), then
     forbid any other specialisation (a call with other argument types raises ``TypeError``
     instead of compiling silently). Returns True if anything was compiled; a second call
-    does nothing."""
+    does nothing.
+
+    ``background``: ``(dispatcher, signature with its return type, command)``; when the
+    cache lacks it, ``python -c command`` compiles it in a second process, started before
+    ``entries`` are compiled here, and this process loads it when it is first needed
+    (module docstring); else it is loaded now, as ``entries``."""
     listener = _FirstCompile()
     with event.install_listener("numba:compile", listener):
+        for dispatcher, signature, command in background:
+            if dispatcher in _READY or dispatcher in _BACKGROUND:
+                continue
+            if _cached(dispatcher, signature.args):
+                entries = [*entries, (dispatcher, signature.args)]
+            else:
+                listener.on_start(None)
+                _start(dispatcher, signature, command)
         for dispatcher, signature in entries:
             if dispatcher not in _READY:
                 dispatcher.compile(signature)
@@ -198,3 +271,6 @@ def compile_kernels(entries: Sequence[tuple[Any, tuple]]) -> bool:
 
 _READY: set[Any] = set()
 """Dispatchers compiled (or loaded) by :func:`compile_kernels` in this process."""
+
+_BACKGROUND: dict[Any, tuple[Any, subprocess.Popen]] = {}
+"""Dispatchers a second process compiles: their signature and that process."""
