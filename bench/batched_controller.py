@@ -41,8 +41,9 @@ DT = 0.001  # s
 _ROOT = Path(__file__).resolve().parents[1]
 _LOAD = (
     "import time; t0 = time.perf_counter(); import controllers.kernel as k; "
-    "t1 = time.perf_counter(); k.ensure_compiled(); t2 = time.perf_counter(); "
-    "print(t1 - t0, t2 - t1)"
+    "from controllers.kernel.jit import finish_background; "
+    "t1 = time.perf_counter(); k.ensure_compiled(); finish_background(); "
+    "t2 = time.perf_counter(); print(t1 - t0, t2 - t1)"
 )
 
 

@@ -62,6 +62,7 @@ __all__ = [
     "cache_root",
     "cached_jit",
     "compile_kernels",
+    "finish_background",
     "kernel_inline",
     "kernel_jit",
     "kernel_jit_internal",
@@ -267,6 +268,13 @@ def compile_kernels(
         dispatcher.disable_compile()
         _READY.add(dispatcher)
     return listener.compiled
+
+
+def finish_background() -> None:
+    """Wait for every second process :func:`compile_kernels` started and load what it
+    compiled (otherwise that happens when a compiled caller or Python first needs it)."""
+    for dispatcher, (signature, _) in list(_BACKGROUND.items()):
+        dispatcher.compile(signature.args)
 
 
 _READY: set[Any] = set()
