@@ -1,9 +1,29 @@
 """How the kernel is compiled: ``numba.njit(cache=True)`` into a cache keyed by its source.
 
-:func:`kernel_jit` is the one decorator of every compiled function of this package
-(``error_model="numpy"``: a float division by zero gives inf/nan as in numpy instead of
-raising, so a world whose measurements went non-finite cannot stop the batch; no
-``fastmath``: IEEE arithmetic, as the scalar reference).
+:func:`kernel_jit` is the decorator of every compiled function of this package that Python
+calls, :func:`kernel_jit_internal` of those only compiled code calls (``error_model="numpy"``:
+a float division by zero gives inf/nan as in numpy instead of raising, so a world whose
+measurements went non-finite cannot stop the batch; no ``fastmath``: IEEE arithmetic, as
+the scalar reference). :func:`cached_jit` is both for any cache folder (the physics kernels
+and the compiled loop use it too).
+
+**Compile time.** The first compile is what a first run waits for, so the dispatchers
+(:class:`KernelDispatcher`) avoid work numba does by default and nothing here needs:
+
+* a call from compiled code is typed on the non-literal argument types: numba would
+  compile a callee once per distinct constant argument (``channel_update(..., 3, ...)``,
+  ``(..., 4, ...)``, ...), here once per signature;
+* no C-callable ``cfunc`` wrapper (no function here is passed as a first-class function);
+* no CPython wrapper for the internal functions (:func:`kernel_jit_internal`): boxing and
+  unboxing of every argument is lowered, optimised and emitted only for what Python calls.
+  Calling an internal function from Python raises ``TypeError``;
+* small helpers (:func:`kernel_inline`) are inlined into their callers (numba
+  ``inline="always"``, the same operations in the same order) instead of being compiled,
+  optimised and emitted as functions of their own, and again inside every caller's module;
+* :func:`compile_kernels` can compile an entry point in a second process (``background``)
+  while this one compiles the rest: a compiled caller is typed from the entry point's
+  known signature and loads it from the cache, once that process has written it, only
+  when the caller is lowered (or when Python first calls it).
 
 **Cache folder.** numba keys a cached function on its own source file only, so editing a
 block in one module would leave a stale compiled caller from another module in the cache.
@@ -23,6 +43,7 @@ from __future__ import annotations
 
 import hashlib
 import os
+import subprocess
 import sys
 import tempfile
 from collections.abc import Callable, Mapping, Sequence
@@ -31,9 +52,21 @@ from typing import Any, TypeVar
 
 import numba
 from numba.core import config as numba_config
-from numba.core import event
+from numba.core import event, types, typing
+from numba.core.registry import CPUDispatcher
 
-__all__ = ["CACHE_DIR", "COMPILE_MESSAGE", "cache_root", "compile_kernels", "kernel_jit"]
+__all__ = [
+    "CACHE_DIR",
+    "COMPILE_MESSAGE",
+    "KernelDispatcher",
+    "cache_root",
+    "cached_jit",
+    "compile_kernels",
+    "finish_background",
+    "kernel_inline",
+    "kernel_jit",
+    "kernel_jit_internal",
+]
 
 COMPILE_MESSAGE = "quadsim: compiling the control kernel (first run only) ..."
 """The line printed to stderr when the kernel is compiled rather than loaded."""
@@ -78,14 +111,93 @@ CACHE_DIR = cache_root(_HERE, os.environ) / f"kernel-{_source_hash()}"
 F = TypeVar("F", bound=Callable[..., Any])
 
 
-def kernel_jit(func: F) -> F:
-    """``numba.njit(cache=True, error_model="numpy")`` with the cache in :data:`CACHE_DIR`."""
+class KernelDispatcher(CPUDispatcher):
+    """numba's CPU dispatcher, except that a call from compiled code is typed on the
+    non-literal types of its arguments (module docstring, "Compile time")."""
+
+    def get_call_template(self, args: tuple, kws: dict) -> tuple:
+        """numba's call template for the non-literal ``args`` and ``kws``; from the known
+        signature, without compiling, while a second process compiles it."""
+        args = tuple(types.unliteral(a) for a in args)
+        kws = {k: types.unliteral(v) for k, v in kws.items()}
+        job = _BACKGROUND.get(self)
+        if job is not None and not kws and args == job[0].args:
+            pysig, args = self._compiler.fold_argument_types(args, kws)
+            name = self.py_func.__name__
+            template = typing.make_concrete_template(
+                f"CallTemplate({name})", key=name, signatures=[job[0]]
+            )
+            return template, pysig, args, {}
+        return super().get_call_template(args, kws)
+
+    def compile(self, sig: Any) -> Any:
+        """numba's ``compile``, after loading what a second process compiled (waiting for
+        it; compiling here if it failed)."""
+        job = _BACKGROUND.pop(self, None)
+        if job is not None:
+            job[1].wait()
+            entry = super().compile(job[0].args)
+            self.disable_compile()
+            _READY.add(self)
+            if tuple(sig) == job[0].args:
+                return entry
+        return super().compile(sig)
+
+    def get_overload(self, sig: tuple) -> Any:
+        """numba's compiled overload for the argument types ``sig`` (loaded first if a
+        second process compiles it)."""
+        if self in _BACKGROUND:
+            self.compile(tuple(sig))
+        return super().get_overload(sig)
+
+
+class _InternalDispatcher(KernelDispatcher):
+    """A :class:`KernelDispatcher` without a CPython wrapper: compiled code calls it, Python
+    cannot."""
+
+    def __call__(self, *args: Any, **kws: Any) -> Any:
+        raise TypeError(
+            f"{self.py_func.__qualname__} is compiled without a Python entry point "
+            "(kernel_jit_internal); call it from compiled code, or give it @kernel_jit"
+        )
+
+
+def cached_jit(
+    cache_dir: Path, func: F, *, python: bool = True, inline: bool = False, **options: Any
+) -> F:
+    """``numba.njit(cache=True, **options)`` of ``func`` with its cache in ``cache_dir``, on a
+    :class:`KernelDispatcher`; ``python=False``: callable from compiled code only;
+    ``inline``: inlined into every compiled caller (Python calls compile it as usual)."""
+    targetoptions = {"nopython": True, "boundscheck": None, "no_cfunc_wrapper": True}
+    targetoptions.update(options)
+    if not python:
+        targetoptions["no_cpython_wrapper"] = True
+    if inline:
+        targetoptions["inline"] = "always"
+    kind = KernelDispatcher if python else _InternalDispatcher
     saved = numba_config.CACHE_DIR
-    numba_config.CACHE_DIR = str(CACHE_DIR)
+    numba_config.CACHE_DIR = str(cache_dir)
     try:
-        return numba.njit(cache=True, error_model="numpy")(func)
+        dispatcher = kind(py_func=func, locals={}, targetoptions=targetoptions)
+        dispatcher.enable_caching()
     finally:
         numba_config.CACHE_DIR = saved
+    return dispatcher
+
+
+def kernel_jit(func: F) -> F:
+    """:func:`cached_jit` into :data:`CACHE_DIR` with ``error_model="numpy"``."""
+    return cached_jit(CACHE_DIR, func, error_model="numpy")
+
+
+def kernel_jit_internal(func: F) -> F:
+    """:func:`kernel_jit` for a function only compiled code calls (no CPython wrapper)."""
+    return cached_jit(CACHE_DIR, func, python=False, error_model="numpy")
+
+
+def kernel_inline(func: F) -> F:
+    """:func:`kernel_jit` for a small helper, inlined into its compiled callers."""
+    return cached_jit(CACHE_DIR, func, inline=True, error_model="numpy")
 
 
 class _FirstCompile(event.Listener):
@@ -103,13 +215,52 @@ class _FirstCompile(event.Listener):
         pass
 
 
-def compile_kernels(entries: Sequence[tuple[Any, tuple]]) -> bool:
+def _cached(dispatcher: Any, args: tuple) -> bool:
+    """Whether the cache of ``dispatcher`` holds the argument types ``args`` (True when
+    that cannot be read: then it is compiled here, as without a second process)."""
+    try:
+        cache = dispatcher._cache
+        key = cache._index_key(args, dispatcher.targetctx.codegen())
+        return key in cache._cache_file._load_index()
+    except Exception:  # numba's cache internals: fall back to compiling here
+        return True
+
+
+def _start(dispatcher: Any, signature: Any, command: str) -> None:
+    """Compile ``dispatcher`` for ``signature`` into its cache by ``python -c command``."""
+    env = os.environ | {"PYTHONPATH": os.pathsep.join(p for p in sys.path if p)}
+    process = subprocess.Popen(
+        [sys.executable, "-c", command],
+        env=env,
+        stdin=subprocess.DEVNULL,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+    _BACKGROUND[dispatcher] = (signature, process)
+
+
+def compile_kernels(
+    entries: Sequence[tuple[Any, tuple]], background: Sequence[tuple[Any, Any, str]] = ()
+) -> bool:
     """Compile each ``(dispatcher, signature)`` (from the cache when it holds them), then
     forbid any other specialisation (a call with other argument types raises ``TypeError``
     instead of compiling silently). Returns True if anything was compiled; a second call
-    does nothing."""
+    does nothing.
+
+    ``background``: ``(dispatcher, signature with its return type, command)``; when the
+    cache lacks it, ``python -c command`` compiles it in a second process, started before
+    ``entries`` are compiled here, and this process loads it when it is first needed
+    (module docstring); else it is loaded now, as ``entries``."""
     listener = _FirstCompile()
     with event.install_listener("numba:compile", listener):
+        for dispatcher, signature, command in background:
+            if dispatcher in _READY or dispatcher in _BACKGROUND:
+                continue
+            if _cached(dispatcher, signature.args):
+                entries = [*entries, (dispatcher, signature.args)]
+            else:
+                listener.on_start(None)
+                _start(dispatcher, signature, command)
         for dispatcher, signature in entries:
             if dispatcher not in _READY:
                 dispatcher.compile(signature)
@@ -119,5 +270,15 @@ def compile_kernels(entries: Sequence[tuple[Any, tuple]]) -> bool:
     return listener.compiled
 
 
+def finish_background() -> None:
+    """Wait for every second process :func:`compile_kernels` started and load what it
+    compiled (otherwise that happens when a compiled caller or Python first needs it)."""
+    for dispatcher, (signature, _) in list(_BACKGROUND.items()):
+        dispatcher.compile(signature.args)
+
+
 _READY: set[Any] = set()
 """Dispatchers compiled (or loaded) by :func:`compile_kernels` in this process."""
+
+_BACKGROUND: dict[Any, tuple[Any, subprocess.Popen]] = {}
+"""Dispatchers a second process compiles: their signature and that process."""

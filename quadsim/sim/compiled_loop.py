@@ -30,16 +30,14 @@ import os
 from pathlib import Path
 
 import mujoco
-import numba
 import numpy as np
 from llvmlite import ir
 from numba import types
-from numba.core import config as numba_config
 from numba.extending import intrinsic
 
 from controllers.kernel import cascade
 from controllers.kernel.jit import CACHE_DIR as CONTROLLER_CACHE
-from controllers.kernel.jit import cache_root
+from controllers.kernel.jit import cache_root, cached_jit
 from quadsim.physics import fault_kernels, kernels
 
 __all__ = ["mj_step_address", "mj_step_at", "run_periods"]
@@ -80,12 +78,7 @@ def mj_step_at(typingctx, function, model, data):
 
 
 def _compiled(func):
-    saved = numba_config.CACHE_DIR
-    numba_config.CACHE_DIR = str(_cache_dir())
-    try:
-        return numba.njit(cache=True)(func)
-    finally:
-        numba_config.CACHE_DIR = saved
+    return cached_jit(_cache_dir(), func)
 
 
 @_compiled
