@@ -110,7 +110,7 @@ def filter_pose(p: np.ndarray, s: np.ndarray, m: np.ndarray) -> None:
         s[S_POSE + i] += gain * (pose[i] - s[S_POSE + i])
 
 
-@kernel_jit
+@kernel_jit_internal
 def _levers(p: np.ndarray, s: np.ndarray) -> tuple:
     """(a, L) of :func:`pivot_levers` for the resting pose and pivot feet in ``s``."""
     return pivot_levers(
@@ -151,7 +151,7 @@ def begin_pivot(p: np.ndarray, s: np.ndarray, m: np.ndarray) -> None:
         s[S_PIVOT_TIME] = np.inf
 
 
-@kernel_jit
+@kernel_jit_internal
 def _tipping(s: np.ndarray) -> tuple:
     """The downhill direction at rest (:func:`downhill`) and whether the vehicle pivots
     on a foot pair."""
