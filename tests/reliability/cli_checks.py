@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import signal
 import subprocess
 import sys
 import time
@@ -17,11 +18,22 @@ ROOT = Path(__file__).resolve().parents[2]
 """The checkout whose ``quadsim`` the subprocesses run."""
 
 
+def _default_signals() -> None:
+    """In the child before it runs Python: Ctrl-C and SIGTERM delivered and at their default
+    disposition, whatever the test process inherited (a process that ignores or blocks
+    SIGINT passes that on to its children, and Python then never raises KeyboardInterrupt)."""
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT, signal.SIGTERM})
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+
+
 def start_cli(argv: list[str], cwd: Path) -> subprocess.Popen:
-    """``python -m quadsim.cli ARGV`` as a subprocess of this checkout (text pipes)."""
+    """``python -m quadsim.cli ARGV`` as a subprocess of this checkout (text pipes), with
+    the signals of :func:`_default_signals`."""
     return subprocess.Popen(
         [sys.executable, "-m", "quadsim.cli", *argv],
         cwd=cwd,
+        preexec_fn=_default_signals,
         env={**os.environ, "PYTHONPATH": str(ROOT)},
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
