@@ -9,11 +9,7 @@ import math
 import pytest
 
 import quadsim
-
-SLIP_MAX_M = 0.005
-LEVEL_WITHIN_S = 0.8
-DRIFT_MAX_M = 0.25
-HOVER_WITHIN_S = 3.0
+from tests.slope_goal import SLIP_MAX_M, assert_meets_slope_goal
 
 
 def _takeoff(controller: str, roll_deg: float, gust_n: float, seed: int) -> dict:
@@ -40,12 +36,7 @@ def test_pivot_meets_the_slope_goals(
     controller: str, roll_deg: float, gust_n: float, seed: int
 ) -> None:
     t = _takeoff(controller, roll_deg, gust_n, seed)
-    assert t["liftoff_time_s"] is not None and t["abort"] is None, t["problems"]
-    assert t["foot_slip_m"] <= SLIP_MAX_M
-    assert t["recontacts"] == 0
-    assert t["time_to_level_s"] is not None and t["time_to_level_s"] <= LEVEL_WITHIN_S
-    assert t["drift_m"] <= DRIFT_MAX_M
-    assert t["time_to_hover_s"] is not None and t["time_to_hover_s"] <= HOVER_WITHIN_S
+    assert_meets_slope_goal(t)
 
 
 def test_beyond_the_limit_the_pivot_aborts_on_the_deck() -> None:

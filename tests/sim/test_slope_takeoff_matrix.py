@@ -14,11 +14,8 @@ import math
 import pytest
 
 import quadsim
+from tests.slope_goal import SLIP_MAX_M, assert_meets_slope_goal
 
-SLIP_MAX_M = 0.005
-LEVEL_WITHIN_S = 0.8
-DRIFT_MAX_M = 0.25
-HOVER_WITHIN_S = 3.0
 DURATION_S = 6.0
 WEIGHT_N = 2.0 * 9.81
 ARM_M, SPAN_M, HEIGHT_M = 0.35, 0.15, 0.14
@@ -94,20 +91,11 @@ def test_pivot_meets_the_goals_within_the_limit(
     controller: str, roll: float, pitch: float, gust: float, seed: int
 ) -> None:
     t = _takeoff("slope_deck", controller, seed, roll, pitch, gust)
-    _assert_clean(t)
+    assert_meets_slope_goal(t)
 
 
 def test_pivot_meets_the_goals_on_the_heaving_offshore_deck() -> None:
-    _assert_clean(_takeoff("offshore_deck", "rbf-adrc", 66))
-
-
-def _assert_clean(t: dict) -> None:
-    assert t["liftoff_time_s"] is not None and t["abort"] is None, t["problems"]
-    assert t["foot_slip_m"] <= SLIP_MAX_M
-    assert t["recontacts"] == 0
-    assert t["time_to_level_s"] is not None and t["time_to_level_s"] <= LEVEL_WITHIN_S
-    assert t["drift_m"] <= DRIFT_MAX_M
-    assert t["time_to_hover_s"] is not None and t["time_to_hover_s"] <= HOVER_WITHIN_S
+    assert_meets_slope_goal(_takeoff("offshore_deck", "rbf-adrc", 66))
 
 
 @pytest.mark.parametrize(("roll", "pitch", "seed"), [(25.0, 0.0, 67), (12.0, 12.0, 69)])
