@@ -23,6 +23,8 @@ vehicle:
   motor_time_constant: 0.02   # s
   ground_effect:
     enabled: true
+  aerodynamics:           # rotor and body drag on the air-relative velocity: the
+    enabled: true         # turbulence pushes through it (docs/aerodynamics.md)
 
 deck:                     # the sea state: sweep heave amplitude / period here
   enabled: true
@@ -74,11 +76,12 @@ controller:
   rate: 1000.0            # Hz
 
 disturbances:
-  - type: dryden          # MIL-F-8785C turbulence through the drag model
-    start: 0.0
-    altitude: 10.0        # m
-    airspeed: 8.0         # m/s sea breeze
-    intensity: moderate
+  - type: dryden          # MIL-F-8785C turbulence through the aerodynamic model, as in
+    start: 0.0            # offshore_deck: sigma 0.3 m/s horizontal (force sigma ~0.17 N);
+    altitude: 10.0        # m      'moderate' (2.9 m/s) tilts the vehicle 6-8 deg at
+    airspeed: 8.0         # m/s    touchdown and bounces it (seeds 0-1)
+    intensity: sigma
+    sigma: [0.3, 0.3, 0.2]
   - type: one_minus_cos   # gust across the deck during the approach
     start: 2.0
     length: 0.5

@@ -19,6 +19,8 @@ vehicle:
   motor_time_constant: 0.02
   ground_effect:
     enabled: true
+  aerodynamics:           # rotor and body drag on the air-relative velocity: the
+    enabled: true         # turbulence pushes through it (docs/aerodynamics.md)
 
 deck:
   enabled: true
@@ -66,8 +68,9 @@ controller:
   rate: 1000.0
 
 disturbances:
-  - type: dryden
+  - type: dryden          # through the aerodynamic model, as in offshore_deck
     start: 0.5
     altitude: 10.0
     airspeed: 8.0
-    intensity: moderate
+    intensity: sigma
+    sigma: [0.3, 0.3, 0.2]
