@@ -66,6 +66,7 @@ __all__ = [
     "kernel_inline",
     "kernel_jit",
     "kernel_jit_internal",
+    "source_cache",
 ]
 
 COMPILE_MESSAGE = "quadsim: compiling the control kernel (first run only) ..."
@@ -103,6 +104,17 @@ def cache_root(package_dir: Path, environ: Mapping[str, str]) -> Path:
         return in_tree
     base = environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
     return Path(base) / "quadsim" / "numba"
+
+
+def source_cache(package_dir: Path, name: str, sources: Sequence[Path], salt: str = "") -> Path:
+    """The cache folder ``<root>/<name>-<hash>`` of compiled code whose sources are the files
+    ``sources``: the root of :func:`cache_root` for ``package_dir``, the hash over ``salt``
+    and those files' bytes (numba keys a function on its own file only; this folder changes
+    with any of them)."""
+    digest = hashlib.sha256(salt.encode())
+    for path in sources:
+        digest.update(Path(path).read_bytes())
+    return cache_root(package_dir, os.environ) / f"{name}-{digest.hexdigest()[:16]}"
 
 
 CACHE_DIR = cache_root(_HERE, os.environ) / f"kernel-{_source_hash()}"

@@ -93,6 +93,12 @@ def _parser() -> argparse.ArgumentParser:
         "--overwrite", action="store_true", help="replace the run already in --out (if any)"
     )
     run.add_argument(
+        "--no-plots",
+        dest="plots",
+        action="store_false",
+        help="skip the PNG figures (most of a short run's time); telemetry and metrics as usual",
+    )
+    run.add_argument(
         "--set",
         action="append",
         default=[],
@@ -142,7 +148,7 @@ def _cmd_scenario(args: argparse.Namespace) -> int:
     with run_folder.claim(out_dir, overwrite=args.overwrite, needed_bytes=needed):
         with progress_bar(scenario.duration, enabled=not args.quiet) as bar:
             result = run_one(scenario, controller, name=scenario.controller.name, progress=bar)
-        extra = compare_cmd.record_run(result, document, out_dir)  # before any video
+        extra = compare_cmd.record_run(result, document, out_dir, plots=args.plots)  # before video
         extra += sinks.run_sinks(args, result, out_dir)
         run_folder.seal(out_dir, str(result.status))  # truly last: the folder is complete
     s = summarise(result)

@@ -140,6 +140,8 @@ class DeckMotion:
         self._amp, self._omega, self._phase = table
         self._rate_amp = self._amp * self._omega
         self._accel_amp = self._rate_amp * self._omega
+        self._grid_key: tuple[float, int] | None = None
+        self._grid = np.empty((0, 0))
 
     def derivatives(self, t: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Pose, rates and accelerations at time ``t`` (s), in one evaluation.
@@ -157,6 +159,34 @@ class DeckMotion:
             total(self._rate_amp * cos, axis=-1),
             -total(self._accel_amp * sin, axis=-1),
         )
+
+    def on_grid(
+        self, t0: float, step: float, count: int
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """:meth:`derivatives` at the ``count`` times ``t0 + i step``, each (count, 3).
+
+        By angle addition, ``sin(omega (t0 + i step) + phase) = sin(omega i step) cos(a) +
+        cos(omega i step) sin(a)`` with ``a = omega t0 + phase``: the sines and cosines of
+        ``omega i step`` are tabulated once per ``(step, count)``, and each call is one sine
+        and cosine per term and one matrix product. The values agree with
+        :meth:`derivatives` at those times to a few units of round-off.
+        """
+        if self._grid_key != (step, count):
+            angle = self._omega * (np.arange(count) * step)[:, None, None]
+            self._grid = np.stack([np.sin(angle), np.cos(angle)], axis=1).reshape(count, -1)
+            self._grid_key = (step, count)
+        arg = self._omega * t0 + self._phase
+        sin, cos = np.sin(arg), np.cos(arg)
+        # (grid sin | grid cos, pose | rate | accel, coordinate, term)
+        weights = np.array(
+            [
+                [self._amp * cos, self._rate_amp * -sin, self._accel_amp * -cos],
+                [self._amp * sin, self._rate_amp * cos, self._accel_amp * -sin],
+            ]
+        )
+        block = np.einsum("bqcw,cd->bcwqd", weights, np.eye(3)).reshape(self._grid.shape[1], 9)
+        values = (self._grid @ block).reshape(count, 3, 3)
+        return self._static + values[:, 0], values[:, 1], values[:, 2]
 
     def state(self, t: float) -> tuple[np.ndarray, np.ndarray]:
         """Deck pose and its time derivative at time ``t`` (s).

@@ -1,4 +1,4 @@
-"""The fault models of N worlds compiled (numba ``@njit(cache=True)``): what both paths of
+"""The fault models of N worlds compiled (numba, cached): what both paths of
 the loop call.
 
 :func:`sense` (between the sensor model and the controller) and :func:`actuate` (between
@@ -18,15 +18,20 @@ entry, 1 while a stuck rotor holds a force, and that force (N). ``last`` (N, LAS
 the last measurement handed to the controller (15) and 1 once there is one. ``limits``
 (N, 2): the (low, high) per-rotor thrust (N) of the actuators.
 
-numba keys a cached function on its own file; nothing here calls into another file.
+Compiled into a cache folder keyed by this file (``controllers.kernel.jit.source_cache``);
+nothing here calls into another file.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
 
 import numpy as np
-from numba import njit
+
+from controllers.kernel.jit import cached_jit, source_cache
 
 __all__ = [
     "BIAS",
@@ -38,6 +43,20 @@ __all__ = [
     "actuate",
     "sense",
 ]
+
+_HERE = Path(__file__).resolve()
+_CACHE = source_cache(_HERE.parent, "faults", (_HERE,))
+
+
+def _jit(func: Callable[..., Any]) -> Callable[..., Any]:
+    """``numba.njit(cache=True)`` into :data:`_CACHE` (``controllers.kernel.jit.cached_jit``)."""
+    return cached_jit(_CACHE, func)
+
+
+def _jit_inline(func: Callable[..., Any]) -> Callable[..., Any]:
+    """:func:`_jit` for a small helper, inlined into its compiled callers."""
+    return cached_jit(_CACHE, func, inline=True)
+
 
 LOSS, STUCK, DROPOUT, BIAS = 1, 2, 3, 4
 """Kinds (column ``K_KIND``): ``rotor_loss``, ``rotor_stuck``, ``sensor_dropout``,
@@ -59,13 +78,13 @@ LAST_WIDTH = 16
 """``last`` row: the measurement (15) and 1 once one was handed to the controller."""
 
 
-@njit(cache=True)
+@_jit_inline
 def _active(row: np.ndarray, t: float) -> bool:
     """The entry ``row`` acts at ``t``: ``start <= t < end``."""
     return row[K_START] <= t and t < row[K_END]
 
 
-@njit(cache=True)
+@_jit
 def sense(t: float, measured: np.ndarray, table: np.ndarray, last: np.ndarray) -> None:
     """Sensor faults at ``t`` on the (N, 15) rows ``measured``, in place, for every world
     with an entry: the sum of the active biases added to position and Euler angles (yaw
@@ -109,7 +128,7 @@ def sense(t: float, measured: np.ndarray, table: np.ndarray, last: np.ndarray) -
         last[i, 15] = 1.0
 
 
-@njit(cache=True)
+@_jit
 def actuate(
     t: float,
     command: np.ndarray,

@@ -29,16 +29,14 @@ in a folder named by a hash of all of :data:`SOURCES` (:func:`_jit`).
 
 from __future__ import annotations
 
-import hashlib
 import math
-import os
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from controllers.kernel.jit import cache_root, cached_jit
+from controllers.kernel.jit import cached_jit, source_cache
 from quadsim.physics import aerodynamics, channel_wrench, rotation_kernels
 from quadsim.physics.aerodynamics import aerodynamic_force_into
 from quadsim.physics.channel_wrench import FRAME_BODY, channel_wrench_into
@@ -69,9 +67,7 @@ SOURCES = (
 )
 """The source files of the compiled code of this module (its cache key)."""
 
-_CACHE = cache_root(Path(__file__).resolve().parent, os.environ) / (
-    "kernels-" + hashlib.sha256(b"".join(p.read_bytes() for p in SOURCES)).hexdigest()[:16]
-)
+_CACHE = source_cache(Path(__file__).resolve().parent, "kernels", SOURCES)
 
 
 def _jit(func: Callable[..., Any]) -> Callable[..., Any]:

@@ -25,8 +25,6 @@ controller kernel's cache folder (numba keys a cached function on its own file o
 from __future__ import annotations
 
 import ctypes
-import hashlib
-import os
 from pathlib import Path
 
 import mujoco
@@ -37,7 +35,7 @@ from numba.extending import intrinsic
 
 from controllers.kernel import cascade
 from controllers.kernel.jit import CACHE_DIR as CONTROLLER_CACHE
-from controllers.kernel.jit import cache_root, cached_jit
+from controllers.kernel.jit import cached_jit, source_cache
 from quadsim.physics import fault_kernels, kernels
 
 __all__ = ["mj_step_address", "mj_step_at", "run_periods"]
@@ -46,10 +44,8 @@ _HERE = Path(__file__).resolve()
 
 
 def _cache_dir() -> Path:
-    digest = hashlib.sha256(CONTROLLER_CACHE.name.encode())
-    for path in (_HERE, Path(fault_kernels.__file__).resolve(), *kernels.SOURCES):
-        digest.update(path.read_bytes())
-    return cache_root(_HERE.parent, os.environ) / f"periods-{digest.hexdigest()[:16]}"
+    sources = (_HERE, Path(fault_kernels.__file__).resolve(), *kernels.SOURCES)
+    return source_cache(_HERE.parent, "periods", sources, salt=CONTROLLER_CACHE.name)
 
 
 def mj_step_address() -> int | None:

@@ -2,8 +2,9 @@
 
 The deck motion, the disturbances and the reference are pure functions of time once bound:
 :class:`TimeTables` evaluates them over ``TABLE_PERIODS`` control periods in their array
-form, each element with the bits of a call at that time alone, and stacks the worlds on a
-leading axis.
+form (the disturbances and the reference with the bits of a call at that time alone, the
+deck by angle addition on the chunk's physics grid, :meth:`DeckMotion.on_grid`, within a
+few units of round-off of such a call), and stacks the worlds on a leading axis.
 """
 
 from __future__ import annotations
@@ -101,7 +102,8 @@ class TimeTables:
             control = periods * s.control_dt
             times = (control[:, None] + np.arange(steps)[None, :] * s.physics.timestep).ravel()
             shape = (k1 - k0, steps)
-            deck_state = [d.reshape(*shape, 3) for d in deck.derivatives(times)]
+            grid = deck.on_grid(k0 * s.control_dt, s.physics.timestep, times.size)
+            deck_state = [d.reshape(*shape, 3)[periods - k0] for d in grid]
             parts = (
                 total_wrench(dist, times).reshape(*shape, 6),
                 total_channel_acceleration(dist, times).reshape(*shape, 6),

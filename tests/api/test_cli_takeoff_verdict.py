@@ -18,3 +18,15 @@ def test_takeoff_line_names_what_a_short_run_misses(tmp_path, capsys):
     assert takeoff["liftoff_time_s"] is not None and not takeoff["clean"]
     assert "not within the hover tolerance" in takeoff["problems"]
     assert line == f"take-off   not clean: {takeoff['problems']}"
+
+
+def test_no_plots_writes_the_run_without_figures(tmp_path, capsys):
+    """``--no-plots``: telemetry, run.json and metrics.json as usual, no plots folder, and
+    the summary's outputs line lists what was written."""
+    out = tmp_path / "run"
+    args = ["scenario", "hover", "--duration", "0.3", "--out", str(out), "--quiet", "--no-plots"]
+    assert main(args) == 0
+    assert {p.name for p in out.iterdir()} >= {"telemetry.npz", "run.json", "metrics.json"}
+    assert not (out / "plots").exists()
+    outputs = next(x for x in capsys.readouterr().out.splitlines() if x.startswith("outputs"))
+    assert outputs.endswith("(telemetry.npz, run.json, metrics.json)")

@@ -7,7 +7,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-from controllers.kernel.jit import COMPILE_MESSAGE, cache_root
+from controllers.kernel.jit import COMPILE_MESSAGE, cache_root, source_cache
 
 ROOT = Path(__file__).parents[2]
 
@@ -26,6 +26,22 @@ def test_cache_root_prefers_the_user_setting_then_the_package_then_a_user_folder
     user = {"XDG_CACHE_HOME": str(tmp_path / "home-cache")}
     assert cache_root(blocked, user) == tmp_path / "home-cache" / "quadsim" / "numba"
     assert cache_root(blocked, {}) == Path.home() / ".cache" / "quadsim" / "numba"
+
+
+def test_a_source_cache_folder_changes_with_any_source_and_the_salt(
+    tmp_path: Path, monkeypatch
+) -> None:
+    """Two source files: the folder is named by their bytes and the salt, under the root."""
+    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path / "root"))
+    a, b = tmp_path / "a.py", tmp_path / "b.py"
+    a.write_text("x = 1\n")
+    b.write_text("y = 2\n")
+    first = source_cache(tmp_path, "faults", (a, b))
+    assert first.parent == tmp_path / "root" and first.name.startswith("faults-")
+    assert source_cache(tmp_path, "faults", (a, b)) == first
+    assert source_cache(tmp_path, "faults", (a, b), salt="kernel-1") != first
+    b.write_text("y = 3\n")
+    assert source_cache(tmp_path, "faults", (a, b)) != first
 
 
 _PROGRAM = """

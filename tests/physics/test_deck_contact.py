@@ -41,6 +41,25 @@ def test_sinusoid_motion_and_exact_derivatives():
     np.testing.assert_allclose(motion.acceleration(t), -amp * w**2 * np.sin(w * t + ph), atol=1e-14)
 
 
+@pytest.mark.parametrize(("t0", "step", "count"), [(0.0, 1e-3, 500), (731.25, 5e-4, 1000)])
+def test_the_grid_by_angle_addition_equals_the_direct_sums(t0, step, count):
+    """``on_grid`` (tabulated sines of ``omega i step``, angle addition) against
+    ``derivatives`` (a sine and a cosine per term and time), jitter included, twice each
+    (the second call uses the table of the first). Either rounds its argument ``omega t``
+    by ``eps |omega t|``: that, in units of each quantity's largest term, is the bound."""
+    motion = DeckMotion(roll=0.1, pitch=-0.2, **SEA, **JITTER, rng=np.random.default_rng(3))
+    omega_max = 2 * np.pi * 15.0  # the jitter band's top, rad/s
+    offsets = np.arange(count) * step
+    for start in (t0, t0 + 2.5):
+        grid = motion.on_grid(start, step, count)
+        argument = omega_max * (start + offsets[-1])
+        for got, direct in zip(grid, motion.derivatives(start + offsets), strict=True):
+            scale = max(np.abs(direct).max(), 1.0)
+            bound = 8 * np.finfo(float).eps * (1.0 + argument) * scale
+            np.testing.assert_allclose(got, direct, rtol=0, atol=bound)
+            assert got.shape == (count, 3)
+
+
 def test_jitter_rates_and_accelerations_are_derivatives():
     motion = DeckMotion(**SEA, **JITTER, rng=np.random.default_rng(1))
     h = 1e-6
