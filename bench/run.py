@@ -1,8 +1,8 @@
 """One command, one table: how far the closed loop is from MuJoCo's own stepping rate.
 
 ``python -m bench [--duration S] [--memory-duration S] [--batch N] [--workers W]
-[--vector-batch N] [--vector-duration S] [--json PATH]`` measures, for the base scenario's
-compiled model and integrator in this process:
+[--vector-batch N] [--vector-duration S] [--no-cold] [--json PATH]`` measures, for the
+base scenario's compiled model and integrator in this process:
 
 * ``raw``: ``mj_step`` steps/s with constant controls (hover thrust), in one C call
   (``nstep``) and in a Python loop of single steps;
@@ -19,7 +19,9 @@ compiled model and integrator in this process:
   overhead per step against that replay;
 * ``vectorised``: ``--vector-batch`` rbf-adrc worlds (seeds 0..N-1) in one loop of
   ``--vector-duration`` s: env-steps/s, the loop's overhead on the ``Batch.step`` calls of
-  the same worlds in that run, and the ratio to ``0.8 x raw x cores``.
+  the same worlds in that run, and the ratio to ``0.8 x raw x cores``;
+* ``startup`` (:mod:`bench.startup`): the first compile of every kernel in a fresh process
+  on an empty cache (``--no-cold`` skips it), and a later process's start on the cache.
 
 Timings are wall-clock, best of ``--repeat``; they vary with machine load, so compare
 JSON files from the same machine. No test asserts a timing.
@@ -43,7 +45,7 @@ import mujoco
 import mujoco.batch
 import numpy as np
 
-from bench import replay
+from bench import replay, startup
 from quadsim.config.scenario import Scenario, load_scenario
 from quadsim.physics.from_scenario import scenario_world, vehicle_params
 from quadsim.sim.controller_factory import build_scenario_step_controller
@@ -115,6 +117,7 @@ def run_benchmarks(
     repeat: int = 2,
     vector_batch: int = 256,
     vector_duration: float = 1.0,
+    cold: bool = True,
 ) -> dict[str, Any]:
     """All measurements as a JSON-serialisable dict (module docstring)."""
     reference = _scenario(base, duration, "rbf-adrc")
@@ -166,6 +169,7 @@ def run_benchmarks(
     }
     out["single"] = {name: single_ratio(name, duration, repeat) for name in SINGLE}
     out["vectorised"] = vectorised(base, vector_batch, vector_duration, raw["nstep_call"])
+    out["startup"] = startup.measure(base, cold=cold)
     return out
 
 
@@ -325,6 +329,16 @@ def format_table(r: dict[str, Any]) -> str:
         f"0.8 x raw x {v['cores']} cores = {v['goal_env_steps_per_s']:,.0f}; Batch.step at "
         f"hover thrust alone {v['batch_step_env_steps_per_s']:,.0f}"
     )
+    cold, warm = r["startup"]["cold"], r["startup"]["warm"]
+    if cold is not None:
+        lines.append(
+            f"first compile (empty cache; import and a 0.05 s run): {cold['process_s']:.1f} s "
+            "(goal <= 20 s)"
+        )
+    lines.append(
+        f"later process: {warm['process_s']:.2f} s in all; imports {warm['import_s']:.2f} s, "
+        f"kernels loaded and a 0.05 s run {warm['first_run_s']:.2f} s (goal: load < 1 s)"
+    )
     return "\n".join(lines)
 
 
@@ -339,6 +353,12 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--repeat", type=int, default=2, help="best of this many timings")
     p.add_argument("--vector-batch", type=int, default=256, help="worlds, vectorised batch")
     p.add_argument("--vector-duration", type=float, default=1.0, help="s, vectorised batch")
+    p.add_argument(
+        "--no-cold",
+        dest="cold",
+        action="store_false",
+        help="skip the first-compile measurement (an empty cache: about 20 s of both cores)",
+    )
     p.add_argument("--json", type=Path, default=Path("bench/results.json"))
     a = p.parse_args(argv)
     result = run_benchmarks(
@@ -350,6 +370,7 @@ def main(argv: list[str] | None = None) -> int:
         repeat=a.repeat,
         vector_batch=a.vector_batch,
         vector_duration=a.vector_duration,
+        cold=a.cold,
     )
     a.json.parent.mkdir(parents=True, exist_ok=True)
     a.json.write_text(json.dumps(result, indent=2) + "\n", encoding="utf-8")

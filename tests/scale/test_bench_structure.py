@@ -28,6 +28,7 @@ def test_bench_writes_its_json(tmp_path, capsys):
                 "3",
                 "--vector-duration",
                 "0.05",
+                "--no-cold",
                 "--json",
                 str(path),
             ]
@@ -55,4 +56,7 @@ def test_bench_writes_its_json(tmp_path, capsys):
     assert math.isclose(
         v["loop_overhead"], v["batch_step_in_run_env_steps_per_s"] / v["env_steps_per_s"] - 1
     )
+    assert r["startup"]["cold"] is None  # --no-cold
+    warm = r["startup"]["warm"]
+    assert 0 < warm["import_s"] + warm["first_run_s"] < warm["process_s"]
     assert "ratio/raw" in capsys.readouterr().out
