@@ -74,7 +74,8 @@ point; ``deck_pose`` = (heave, roll, pitch)); deck coordinates of the COM are
 * ``time_to_level_s``: from lift-off to the first moment from which ``|phi|, |theta| <
   level_tolerance`` (2 deg) holds for ``hold`` seconds;
 * ``time_to_hover_s``: from lift-off to the first moment, at or after the reference
-  position stops changing, from which ``|reference_position - position| <=
+  position stops changing (its programmed part, ``programmed_reference``, for a reference
+  that follows the measured deck), from which ``|reference_position - position| <=
   hover_tolerance`` (0.05 m) holds for ``hold`` seconds;
 * ``clean`` and ``problems``: the take-off acceptance criteria — it lifted off, no
   tip-over (max tilt < :data:`CLEAN_MAX_TILT_RAD`), slip < :data:`CLEAN_MAX_SLIP_M`, no
@@ -92,7 +93,9 @@ point; ``deck_pose`` = (heave, roll, pitch)); deck coordinates of the COM are
 Landing (``landing``, only with ``landing``)
 --------------------------------------------
 In the deck coordinates above, with contact as above, touchdown is the first rise of the
-contact (after lift-off when the run began on the deck):
+contact after the landing's start (``landing_start``, the scenario's ``landing.start``) and
+after lift-off when the run began on the deck; the take-off metrics of such a run (a
+mission) end at the landing's start, so a touchdown is not a take-off re-contact:
 
 * ``touched_down``; ``touchdown_time_s`` (null without touchdown);
 * ``touchdown_speed_m_s``: speed of the COM towards the deck surface along its normal
@@ -257,6 +260,9 @@ SLOPE_GOAL = TakeoffCriteria(
 )
 """The slope take-off goal (``takeoff.slope_goal``, ``docs/slope_takeoff.md``)."""
 
+
+SAMPLE_EPS_S = 1e-9
+"""s: sample times like ``k * dt`` carry rounding; a sample this close to a time is at it."""
 
 TOUCHDOWN_WINDOW_S = 0.02
 """s before first contact over which the touchdown speed is averaged."""
@@ -423,6 +429,8 @@ def compute_metrics(
     hover_tolerance: float = 0.05,
     hold: float = 0.5,
     landing: DeckFrame | None = None,
+    landing_start: float = 0.0,
+    programmed_reference: np.ndarray | None = None,
 ) -> dict[str, Any]:
     """All metrics of a run as a JSON-serialisable dict (module docstring for the schema).
 
@@ -452,6 +460,13 @@ def compute_metrics(
         rad, m and s for ``time_to_level_s`` and ``time_to_hover_s``.
     landing:
         The deck's hinge height for the landing metrics; None skips them.
+    landing_start:
+        s, when the landing manoeuvre begins (the scenario's ``landing.start``): with
+        ``landing`` the take-off metrics end there and the touchdown is searched from there.
+    programmed_reference:
+        (rows, 3) m, the reference position without what follows the measured deck
+        (``reference.relative_to: deck_tracked``): when it stops changing is when the
+        hover criterion starts; None: when ``reference_position`` stops changing.
     """
     time = np.asarray(telemetry["time"], dtype=float)
     if time.shape[0] < 2:
@@ -486,19 +501,23 @@ def compute_metrics(
         "takeoff": None,
         "landing": None,
     }
+    takeoff_rows = telemetry
     if landing is not None:
+        k_start = int(np.searchsorted(time, landing_start - SAMPLE_EPS_S))
         result["landing"] = dataclasses.asdict(
-            _landing(telemetry, time, landing, contact_threshold=contact_threshold)
+            _landing(telemetry, time, landing, k_start, contact_threshold=contact_threshold)
         )
+        takeoff_rows = telemetry.head(max(k_start, 2))
     if deck is not None:
         takeoff = _takeoff(
-            telemetry,
-            time,
+            takeoff_rows,
+            time[: takeoff_rows.rows],
             deck,
             contact_threshold=contact_threshold,
             level_tolerance=level_tolerance,
             hover_tolerance=hover_tolerance,
             hold=hold,
+            programmed=programmed_reference,
         )
         result["takeoff"] = dataclasses.asdict(takeoff)
     return _clean(result)
@@ -708,6 +727,7 @@ def _takeoff(
     level_tolerance: float,
     hover_tolerance: float,
     hold: float,
+    programmed: np.ndarray | None,
 ) -> TakeoffMetrics:
     n = len(time)
     contact = telemetry["deck_contact_force"] > contact_threshold
@@ -751,7 +771,8 @@ def _takeoff(
     ref = telemetry["reference_position"]
     pos_xy = telemetry["position"][:, :2]
     distance = np.linalg.norm(ref - telemetry["position"], axis=1)
-    k_ref = max(_settled_from(ref[:, i]) for i in range(3))
+    settling = ref if programmed is None else programmed[:n]
+    k_ref = max(_settled_from(settling[:, i]) for i in range(3))
     t_level = _first_held(time, level, k_lo, hold)
     t_hover = _first_held(time, distance <= hover_tolerance, max(k_lo, k_ref), hold)
     return TakeoffMetrics(
@@ -772,12 +793,18 @@ def _takeoff(
 
 # ---------------------------------------------------------------- landing
 def _landing(
-    telemetry: Telemetry, time: np.ndarray, deck: DeckFrame, *, contact_threshold: float
+    telemetry: Telemetry,
+    time: np.ndarray,
+    deck: DeckFrame,
+    k_start: int,
+    *,
+    contact_threshold: float,
 ) -> LandingMetrics:
     contact = telemetry["deck_contact_force"] > contact_threshold
     airborne = np.flatnonzero(telemetry["airborne"])
     k_air = int(airborne[0]) if contact[0] and airborne.size else 0
-    rises = k_air + 1 + np.flatnonzero(contact[k_air + 1 :] & ~contact[k_air:-1])
+    k0 = min(max(k_air, k_start), len(time) - 1)
+    rises = k0 + 1 + np.flatnonzero(contact[k0 + 1 :] & ~contact[k0:-1])
     deck_pose = telemetry["deck_pose"]
     local = deck_coordinates(telemetry["position"], deck_pose, deck)
     offset = float(np.hypot(local[-1, 0], local[-1, 1]))

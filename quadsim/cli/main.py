@@ -159,10 +159,10 @@ def _cmd_scenario(args: argparse.Namespace) -> int:
         f"simulated  {s['end_time']:.3f} s, {s['rows']} controller steps",
     ]
     if scenario.initial.on_deck:
-        lt = s["liftoff_time"]
+        lt, recontacts = _liftoff_facts(out_dir, s)
         lines.append(
             f"lift-off   {'none' if lt is None else f'{lt:.3f} s'}, deck re-contacts "
-            f"{s['deck_recontacts']}"
+            f"{recontacts}" + (" before the landing" if scenario.landing is not None else "")
         )
         lines.append(f"take-off   {_takeoff_verdict(out_dir)}")
     if scenario.landing is not None:
@@ -179,6 +179,17 @@ def _cmd_scenario(args: argparse.Namespace) -> int:
         print("quadsim: interrupted; run the same command again to start over", file=sys.stderr)
         return 130
     return 0 if result.status is RunStatus.OK else 1
+
+
+def _liftoff_facts(out_dir: Path, summary: dict) -> tuple[float | None, int]:
+    """The take-off's lift-off time and re-contacts, from ``metrics.json`` (which ends the
+    take-off at a landing's start, so a mission's touchdown is not counted), else the run's
+    own lift-off detector (its final lift-off)."""
+    try:
+        t = json.loads((out_dir / "metrics.json").read_text(encoding="utf-8"))["takeoff"]
+        return t["liftoff_time_s"], int(t["recontacts"])
+    except (OSError, ValueError, KeyError, TypeError):
+        return summary["liftoff_time"], summary["deck_recontacts"]
 
 
 def _takeoff_verdict(out_dir: Path) -> str:

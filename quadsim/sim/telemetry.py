@@ -103,6 +103,17 @@ class Telemetry:
             ) from None
         return self.columns["internals"][: self.rows, index]
 
+    def head(self, rows: int) -> Telemetry:
+        """The first ``rows`` rows written (at most :attr:`rows`), sharing these arrays."""
+        view = Telemetry.__new__(Telemetry)
+        view.capacity, view.internal_names, view.columns = (
+            self.capacity,
+            self.internal_names,
+            self.columns,
+        )
+        view.rows = max(0, min(rows, self.rows))
+        return view
+
     def trimmed(self) -> dict[str, np.ndarray]:
         """All columns cut to the rows written."""
         return {name: array[: self.rows] for name, array in self.columns.items()}
