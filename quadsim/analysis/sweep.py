@@ -23,7 +23,9 @@ A sweep spec (YAML, :class:`SweepSpec`) names a base scenario and what to vary::
 Cases are controllers x seeds x grid x samples, numbered in that order; each case is the
 list of ``KEY=VALUE`` overrides it applies to the base (the command that re-runs it alone
 is ``quadsim scenario BASE --seed S --controller C --set KEY=VALUE ...``). Its ``case_id``
-hashes the base document and every override, so a resumed sweep recognises finished cases.
+hashes the base document, every override, the bytes of a parameter set given as a file,
+and the code, parameter sets and models (:func:`code_fingerprint`), so a resumed sweep
+recognises finished cases and never reuses a row that other code or data computed.
 Every case is validated before anything runs: a bad key or value is a ConfigError (exit 2).
 
 Outputs, in ``--out``:
@@ -62,6 +64,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import functools
 import hashlib
 import itertools
 import json
@@ -276,6 +279,34 @@ def _assignments(case: Case) -> list[str]:
     return [f"{k}={_value_text(v)}" for k, v in case.overrides]
 
 
+@functools.cache
+def code_fingerprint() -> str:
+    """A hash of what a case's numbers depend on besides its scenario document: the
+    package version and the bytes of every source file of ``quadsim`` and ``controllers``
+    (parameter sets included) and of the MJCF models. A case id includes it, so a sweep
+    resumed after any of them changed runs its cases again instead of reusing rows."""
+    import controllers
+    import quadsim
+    from quadsim.resources import models_dir
+
+    digest = hashlib.sha256(quadsim.__version__.encode())
+    roots = (Path(quadsim.__file__).parent, Path(controllers.__file__).parent, models_dir())
+    for root in roots:
+        for path in sorted(root.rglob("*")):
+            if path.suffix in (".py", ".yaml", ".xml") and "__pycache__" not in path.parts:
+                digest.update(str(path.relative_to(root)).encode())
+                digest.update(path.read_bytes())
+    return digest.hexdigest()[:16]
+
+
+def _parameter_file(value: Any) -> str:
+    """The bytes' hash of a parameter set given as a YAML path ('' for a packaged name)."""
+    path = Path(str(value))
+    if path.suffix in (".yaml", ".yml") and path.is_file():
+        return hashlib.sha256(path.read_bytes()).hexdigest()[:16]
+    return ""
+
+
 def expand_cases(spec: SweepSpec, base_document: dict[str, Any]) -> list[Case]:
     """Every case of ``spec`` in its fixed order (module docstring)."""
     axes: list[list[tuple[tuple[str, Any], ...]]] = []
@@ -291,12 +322,18 @@ def expand_cases(spec: SweepSpec, base_document: dict[str, Any]) -> list[Case]:
         ]
     else:
         draws = [()]
-    salt = json.dumps([base_document, list(spec.overrides)], sort_keys=True, default=str)
+    base_parameters = base_document.get("controller", {}).get("parameters", "")
+    salt = json.dumps(
+        [base_document, list(spec.overrides), code_fingerprint(), _parameter_file(base_parameters)],
+        sort_keys=True,
+        default=str,
+    )
     cases = []
     for index, (combo, draw) in enumerate(itertools.product(itertools.product(*axes), draws)):
         overrides = tuple(pair for group in combo for pair in group) + tuple(draw)
+        files = [_parameter_file(v) for k, v in overrides if k == "controller.parameters"]
         digest = hashlib.sha1(
-            (salt + json.dumps(overrides, default=str)).encode(), usedforsecurity=False
+            (salt + json.dumps([overrides, files], default=str)).encode(), usedforsecurity=False
         )
         cases.append(Case(index=index, case_id=digest.hexdigest()[:16], overrides=overrides))
     return cases

@@ -70,6 +70,26 @@ def test_an_interrupted_sweep_resumes_without_redoing_cases(spec, tmp_path):
     assert (done["reused"], done["ran"]) == (N_CASES, 0)
 
 
+def test_a_resume_reuses_no_row_that_other_code_or_parameters_computed(tmp_path, monkeypatch):
+    """Rows are reused only for the same code and data: a parameter set file edited between
+    the runs, or another code fingerprint, runs every case again."""
+    from controllers.config import params_dir
+    from quadsim.analysis import sweep
+
+    params = tmp_path / "mine.yaml"
+    params.write_text((params_dir() / "tuned.yaml").read_text())
+    path = tmp_path / "p.yaml"
+    path.write_text(SPEC.replace("overrides: [", f"overrides: [controller.parameters={params}, "))
+    out = tmp_path / "out"
+    assert run_sweep(path, out, workers=1, progress=False)["ran"] == N_CASES
+    assert run_sweep(path, out, workers=1, progress=False)["reused"] == N_CASES
+    params.write_text(params.read_text() + "\n# edited\n")
+    assert (run_sweep(path, out, workers=1, progress=False)["ran"]) == N_CASES
+    monkeypatch.setattr(sweep, "code_fingerprint", lambda: "another version")
+    again = run_sweep(path, out, workers=1, progress=False)
+    assert (again["reused"], again["ran"]) == (0, N_CASES)
+
+
 def test_shards_merge_into_the_full_table(spec, tmp_path):
     run_sweep(spec, tmp_path / "full", workers=1, progress=False)
     shards = [tmp_path / f"s{i}" for i in range(3)]
