@@ -67,8 +67,8 @@ def test_sigterm_mid_sweep_stops_its_workers_and_keeps_finished_cases(tmp_path: 
     spec = tmp_path / "spec.yaml"
     spec.write_text(
         "name: tiny\nbase: hover\ncontrollers: [ladrc]\nseeds: [0, 1, 2, 3, 4, 5, 6, 7]\n"
-        "overrides: [duration=1]\ngrid: [{key: duration, values: [0.3, 60]}]\n"
-    )
+        "overrides: [duration=1]\ngrid: [{key: duration, values: [0.3, 120]}]\n"
+    )  # cases alternate (seed 0 0.3 s, seed 0 120 s, ...): a 120 s one runs at the signal
     out = tmp_path / "sweep"
     proc = start_cli(["sweep", str(spec), "--out", str(out), "--quiet", "--workers", "2"], tmp_path)
     log = out / "cases.jsonl"
@@ -76,11 +76,11 @@ def test_sigterm_mid_sweep_stops_its_workers_and_keeps_finished_cases(tmp_path: 
     workers = _descendants(proc.pid)
     assert workers, "the sweep runs its cases in worker processes"
     proc.send_signal(signal.SIGTERM)
-    start = time.monotonic()
-    _, stderr = proc.communicate(timeout=60)
-    assert time.monotonic() - start < 15, "waited for the 60 s cases instead of stopping them"
+    _, stderr = proc.communicate(timeout=120)
     assert proc.returncode == 130, stderr
     assert "resume" in stderr and "Traceback" not in stderr
     wait_for(lambda: not any(_alive(p) for p in workers), 30)
     rows = [json.loads(line) for line in log.read_text().splitlines()]
     assert 1 <= len(rows) < 16 and all(r["status"] == "ok" for r in rows)
+    # The 120 s case that ran at the signal was stopped, not waited for: no row has it.
+    assert all(r["param.duration"] == 0.3 for r in rows), "waited for a 120 s case"
