@@ -107,6 +107,13 @@ def _one_run(base: str, duration: float, seed: int) -> int:
     return result.telemetry.rows * scenario.physics_steps_per_control
 
 
+def _warm_worker(base: str) -> None:
+    """A worker's start-up outside the timing: imports, kernels and model loaded by a short
+    run, then a pause that keeps this worker busy so the next warm-up goes to another."""
+    _one_run(base, 0.01, 0)
+    time.sleep(1.0)
+
+
 def run_benchmarks(
     *,
     base: str = "tilted_deck",
@@ -156,7 +163,7 @@ def run_benchmarks(
     scenarios = [_scenario(base, duration, "rbf-adrc", seed) for seed in range(batch)]
     one_loop, _ = _env_steps_per_s(run, scenarios)
     with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn")) as pool:
-        pool.submit(_one_run, base, 0.01, 0).result()  # start-up outside the timing
+        list(pool.map(_warm_worker, [base] * workers))  # every worker's start-up, untimed
         t0 = time.perf_counter()
         done = sum(pool.map(_one_run, [base] * batch, [duration] * batch, range(batch)))
         pool_wall = time.perf_counter() - t0
