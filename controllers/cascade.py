@@ -61,7 +61,7 @@ from controllers.mixer import Mixer
 from controllers.takeoff import (
     TakeoffConfig,
     TakeoffPhase,
-    downhill,
+    breakout_ramp,
     foot_slip,
     leashed,
     pivot_collective_cap,
@@ -70,11 +70,14 @@ from controllers.takeoff import (
     pivot_level,
     pivot_levers,
     pivot_moment_collective,
+    pivot_normal,
     pivot_reference,
     pivot_rotation,
     pivot_step,
     pivot_torques,
+    setdown_fade,
     slip_governor,
+    slip_relief,
     slope_angle,
 )
 from controllers.targets import attitude_targets
@@ -327,6 +330,7 @@ class QuadrotorCascade:
         self._rest_euler = (0.0, 0.0, 0.0)
         self._pivot_feet: tuple[tuple[float, float, float], ...] = ()
         self._pivot_levers = (0.0, 1.0)
+        self._pivot_normal = (0.0, -1.0)
         self._pivot_duration = 0.0
         self._pivot_slope = 0.0
         self._ramp_start = (0.0, 0.0)
@@ -376,7 +380,7 @@ class QuadrotorCascade:
         roll, pitch, _ = (float(a) for a in measurement.euler)
         idle = np.full(4, max(self.mixer.thrust_min, 0.0))
         if self._phase in (TakeoffPhase.ABORTED_SLID, TakeoffPhase.ABORTED_CANNOT_LEVEL):
-            if self._pivot_time < max(self._pivot_duration, self.takeoff.abort_time):
+            if self._pivot_time < self._pivot_duration + self.takeoff.abort_time:
                 return None  # setting down: flown by _pivot_update
             aborted = self._phase  # latched: rotors idle, channels held at the measurement
             self._reset(measurement, reference)
@@ -441,10 +445,11 @@ class QuadrotorCascade:
         slope = slope_angle(roll, pitch)
         self._rest_position = self._pose[:3]
         self._rest_euler = (roll, pitch, yaw)
-        self._pivot_feet = pivot_feet(roll, pitch, tk.foot)
+        self._pivot_feet = pivot_feet(roll, pitch, tk.foot, tk.pair_tilt)
+        self._pivot_normal = pivot_normal(roll, pitch, self._pivot_feet)
         a = self.mixer.matrix
         rotors = tuple((-float(a[2, i]), float(a[1, i])) for i in range(4))
-        self._pivot_levers = pivot_levers(roll, pitch, self._pivot_feet, rotors)
+        self._pivot_levers = pivot_levers(self._pivot_normal, self._pivot_feet, rotors)
         self._pivot_duration = pivot_duration(slope, tk.pivot_rate, tk.pivot_min_time)
         self._pivot_slope = slope
         self._ramp_start = (roll, pitch)
@@ -497,7 +502,7 @@ class QuadrotorCascade:
         tau_x = p1 * self._roll.update(roll_ref, roll, roll_rate, roll_acc)
         tau_y = p2 * self._pitch.update(pitch_ref, pitch, pitch_rate, pitch_acc)
         tau_z = p3 * self._yaw.update(yaw_ref, yaw, reference.yaw_rate, reference.yaw_accel)
-        n = downhill(self._rest_euler[0], self._rest_euler[1])
+        n = self._pivot_normal
         pair = len(self._pivot_feet) == 2
         tau_x, tau_y, tau_z = pivot_torques(tau_x, tau_y, tau_z, n, pair)
         rotation = pivot_rotation(self._rest_euler, (roll, pitch, yaw_measured))
@@ -512,10 +517,14 @@ class QuadrotorCascade:
             tk.foot[1] + tk.foot[2],
         )
         cap = min(cap, tk.pivot_margin * moment)
-        cap *= slip_governor(self._slip, tk.slip_yield, tk.slip_limit)  # friction spent
-        if not pivoting:  # setting down: the cap fades out over abort_time
-            fade = 1.0 - self._pivot_time / tk.abort_time if tk.abort_time > 0.0 else 0.0
-            cap *= max(0.0, fade)
+        if pivoting:
+            governor = slip_governor(self._slip, tk.slip_yield, tk.slip_limit)  # friction spent
+            cap *= slip_relief(governor, self._pivot_slope, rotation)
+            cap *= breakout_ramp(self._pivot_time, tk.breakout_time)
+        else:
+            cap *= setdown_fade(
+                self._pivot_time, self._pivot_duration, rotation, self._pivot_slope, tk.abort_time
+            )
         if tk.pivot_mixer == "airmode":
             demand = min(tk.pivot_collective * params.weight, cap)
             forces = self.mixer.mix_airmode(np.array([demand, tau_x, tau_y, tau_z]), cap)
@@ -536,6 +545,7 @@ class QuadrotorCascade:
             tk.foot[2],
         )
         level = pivot_level(roll, pitch, n, pair, tk.level_tolerance)
+        near_level = pivot_level(roll, pitch, n, pair, tk.liftoff_lean)
         self._level_held = self._level_held + self.dt if level else 0.0
         self._pivot_time += self.dt
         self._own[0] = f_achieved
@@ -550,6 +560,7 @@ class QuadrotorCascade:
             slip=self._slip,
             vertical_velocity=vel[2],
             takeoff=tk,
+            near_level=near_level,
         )
         if phase is TakeoffPhase.SPOOLED:
             # Lift-off: the altitude loop starts clean; the attitude loops keep running (their

@@ -71,6 +71,7 @@ __all__ = [
     "TAKEOFF_MODES",
     "TakeoffConfig",
     "TakeoffPhase",
+    "breakout_ramp",
     "downhill",
     "foot_slip",
     "leashed",
@@ -81,12 +82,15 @@ __all__ = [
     "pivot_level",
     "pivot_levers",
     "pivot_moment_collective",
+    "pivot_normal",
     "pivot_reference",
     "pivot_rotation",
     "pivot_step",
     "pivot_torques",
     "rotation_zyx",
+    "setdown_fade",
     "slip_governor",
+    "slip_relief",
     "slope_angle",
 ]
 
@@ -180,6 +184,26 @@ class TakeoffConfig:
     at ``slip_limit`` (:func:`slip_governor`): the feet sliding say the friction is spent
     (a downhill gust), and less thrust gives them back normal force, so the slide stops
     short of the abort and the pivot goes on once the pull eases."""
+    pair_tilt: float = 0.0524
+    """rad: the pivot turns about the two uphill feet when the resting tilt along their
+    line is below this (their heights differ by less than ``2 foot[0] sin(pair_tilt)``),
+    else about the highest foot alone (:func:`pivot_feet`). On a pair the feet hold that
+    tilt and the flight after lift-off levels it; a moving deck's own pitch (tilted_deck:
+    +-1.5 deg across its 15 deg roll) must not turn a pair into a corner (5 mm, 0.95 deg,
+    did: the pitch and yaw torques of a corner pivot then lifted one uphill foot and the
+    vehicle twisted on the other, docs/slope_takeoff.md)."""
+    liftoff_lean: float = 0.07
+    """rad: feet sliding (slip beyond ``slip_yield``) with the vehicle within this of level
+    (about the tipping axis) lift off at once (:func:`pivot_step`): near level the thrust
+    no longer buys friction (the feet's load ratio is ``tan s`` whatever the thrust,
+    :func:`slip_relief`) while lifting off ends the pull; the slip governor cutting the
+    thrust there let the vehicle fall back onto its downhill feet (tilted_deck, measured)."""
+    breakout_time: float = 0.1
+    """s: the pivot's collective cap rises linearly from zero over this long
+    (:func:`breakout_ramp`), so the breakout is quasi-static. A step to the cap (the
+    roll channel asks for it at the first sample) unloaded the vibrating tilted_deck's
+    feet within one rotor lag and they slid 4 mm in the first 0.17 s on some seeds (51,
+    83, 92 with no gust, measured; 0.1 s: all three clean)."""
     slip_filter: float = 0.03
     """s: time constant of the first-order filter on the slip estimate (sensor noise)."""
     max_slope: float = 0.5236
@@ -190,10 +214,11 @@ class TakeoffConfig:
     heave_wait: float = 3.5
     """s: longest wait for that once level (half the slowest expected heave period)."""
     abort_time: float = 0.6
-    """s: after an abort the attitude returns to the deck's (the pivot's ramp reversed)
-    while the collective cap fades linearly to zero over this long; then rotors idle.
-    Cutting the rotors at once dropped the raised side and rocked the vehicle onto its
-    downhill feet (32 deg on a 21 deg deck, measured)."""
+    """s: after an abort the attitude returns to the deck's along the pivot's ramp
+    reversed, the collective cap in proportion to how far the vehicle is still turned
+    from the deck; then the cap fades linearly to zero over this long and the rotors idle
+    (:func:`setdown_fade`). Cutting the rotors at once dropped the raised side and rocked
+    the vehicle onto its downhill feet (32 deg on a 21 deg deck, measured)."""
     foot: tuple[float, float, float] = (0.15, 0.12, 0.02)
     """m: feet at (+-foot[0], +-foot[0], -foot[1]) in the body frame, spheres of radius
     foot[2] (``models/quadrotor.xml``)."""
@@ -213,10 +238,13 @@ class TakeoffConfig:
             "slip_limit",
             "slip_filter",
             "max_slope",
+            "pair_tilt",
+            "liftoff_lean",
         ):
             if not getattr(self, name) > 0.0:
                 raise ValueError(f"takeoff {name} must be > 0, got {getattr(self, name)}")
         for name in (
+            "breakout_time",
             "pivot_settle",
             "pivot_timeout",
             "heave_rise_limit",
@@ -323,16 +351,18 @@ def leashed(reference: float, measured: float, lead: float) -> float:
 
 
 def pivot_feet(
-    rest_roll: float, rest_pitch: float, foot: tuple[float, float, float], band: float = 0.005
+    rest_roll: float, rest_pitch: float, foot: tuple[float, float, float], pair_tilt: float
 ) -> tuple[tuple[float, float, float], ...]:
-    """Body-frame centres of the feet the pivot turns about: those within ``band`` m of the
-    highest foot at rest (the uphill pair across a slope, one corner on a diagonal one, all
-    four on a level deck). Yaw does not change which feet are uphill."""
+    """Body-frame centres of the feet the pivot turns about: those within ``2 foot[0]
+    sin(pair_tilt)`` m of the highest foot at rest (``TakeoffConfig.pair_tilt``): the
+    uphill pair across a slope, one corner on a diagonal one, all four on a level deck.
+    Yaw does not change which feet are uphill."""
     span, depth, _ = foot
     feet = [(sx * span, sy * span, -depth) for sx in (1.0, -1.0) for sy in (1.0, -1.0)]
     r = rotation_zyx(rest_roll, rest_pitch, 0.0)
     heights = [_apply(r, f)[2] for f in feet]
     top = max(heights)
+    band = 2.0 * span * math.sin(pair_tilt)
     return tuple(f for f, z in zip(feet, heights, strict=True) if z >= top - band)
 
 
@@ -386,11 +416,26 @@ def downhill(rest_roll: float, rest_pitch: float) -> tuple[float, float]:
     return (nx / size, ny / size) if size > 1e-12 else (0.0, -1.0)
 
 
+def pivot_normal(
+    rest_roll: float, rest_pitch: float, feet: tuple[tuple[float, float, float], ...]
+) -> tuple[float, float]:
+    """Unit body-plane direction the pivot tips towards. On a foot pair the normal of the
+    feet's line, from them towards the COM: the pair turns about its own line whatever
+    the deck's tilt along it, so a torque about any other axis would shift the load
+    between the two feet. Else :func:`downhill`."""
+    if len(feet) == 2:
+        mx, my = feet[0][0] + feet[1][0], feet[0][1] + feet[1][1]
+        size = math.hypot(mx, my)
+        return (-mx / size, -my / size)
+    return downhill(rest_roll, rest_pitch)
+
+
 def pivot_torques(
     tau_x: float, tau_y: float, tau_z: float, n: tuple[float, float], pair: bool
 ) -> tuple[float, float, float]:
     """The torque (N m) the pivot demands: on a foot ``pair`` only the part about the
-    tipping axis ``e_z x n`` (``n`` = :func:`downhill`), no yaw; else unchanged.
+    tipping axis ``e_z x n`` (``n`` = :func:`pivot_normal`: the pair's line), no yaw;
+    else unchanged.
 
     The two feet hold the other two axes, so a channel there moves nothing: its observer
     would learn its own command as a disturbance and wind it up (measured: the yaw channel
@@ -409,7 +454,7 @@ def pivot_level(
     roll: float, pitch: float, n: tuple[float, float], pair: bool, tolerance: float
 ) -> bool:
     """Level enough to lift off: ``|roll|, |pitch| < tolerance`` (rad); on a foot ``pair``
-    only the tilt about the tipping axis (small angles, ``n`` = :func:`downhill`). The
+    only the tilt about the tipping axis (small angles, ``n`` = :func:`pivot_normal`). The
     feet set the other, the deck's own tilt about that axis, which a moving deck changes
     and :func:`pivot_torques` does not fight; the flight after lift-off levels it."""
     if pair:
@@ -418,15 +463,14 @@ def pivot_level(
 
 
 def pivot_levers(
-    rest_roll: float,
-    rest_pitch: float,
+    n: tuple[float, float],
     feet: tuple[tuple[float, float, float], ...],
     rotors: tuple[tuple[float, float], ...],
 ) -> tuple[float, float]:
     """(a, L), m: the COM's distance downhill of the pivot feet, and the thrust's lever.
 
-    Along the downhill direction ``n`` in the body plane (:func:`downhill`): ``a = max(-f .
-    n)`` over the pivot ``feet`` (body-frame centres). ``L`` is the moment about the feet
+    Along the direction ``n`` the pivot tips towards (:func:`pivot_normal`): ``a = max(-f
+    . n)`` over the pivot ``feet`` (body-frame centres). ``L`` is the moment about the feet
     per newton of the least collective that carries a pure tipping torque with no yaw:
     thrusts ``c / 4 + k g_i`` with ``g_i = r_i . n`` over the ``rotors`` (body (x, y); this
     distribution has no collective, no yaw and its torque about the tipping axis, for
@@ -437,7 +481,7 @@ def pivot_levers(
     COM) a quarter each, to balance its reaction torque (docs/slope_takeoff.md, "The slope
     limit").
     """
-    nx, ny = downhill(rest_roll, rest_pitch)
+    nx, ny = n
     a = max(-(f[0] * nx + f[1] * ny) for f in feet)
     g = [r[0] * nx + r[1] * ny for r in rotors]
     return a, a + sum(v * v for v in g) / (len(g) * max(-v for v in g))
@@ -462,6 +506,23 @@ def slip_governor(slip: float, slip_yield: float, slip_limit: float) -> float:
     """Fraction of the collective cap left after a slide of ``slip`` m: 1 up to
     ``slip_yield``, falling linearly to 0 at ``slip_limit``."""
     return min(1.0, max(0.0, (slip_limit - slip) / (slip_limit - slip_yield)))
+
+
+def slip_relief(governor: float, slope: float, rotation: float) -> float:
+    """The :func:`slip_governor` fraction ``g`` applied in proportion to what it buys:
+    ``1 - (1 - g) min(1, sin b / sin s)``, ``b = s - min(d, s)`` the lean left after
+    pivoting by ``d`` on a deck of slope ``s`` (rad).
+
+    The feet's load ratio ``F / N = (W sin s - T sin d) / (W cos s - T cos d)``
+    (:func:`pivot_collective_cap`) falls with the thrust at the rate ``W sin(s - d) /
+    N^2``: at the breakout (``b = s``) less thrust gives the feet their friction back
+    (the full cut), near level it gives nothing (``F / N = tan s`` whatever ``T``) and only
+    drops the raised side back onto the deck. On a level deck (``s = 0``) the full cut.
+    """
+    if slope <= 0.0:
+        return governor
+    lean = slope - min(rotation, slope)
+    return 1.0 - (1.0 - governor) * min(1.0, math.sin(lean) / math.sin(slope))
 
 
 def pivot_rotation(
@@ -496,6 +557,35 @@ def pivot_collective_cap(
     return max(0.0, min(cap, hold * weight))
 
 
+def breakout_ramp(elapsed: float, breakout_time: float) -> float:
+    """Fraction of the collective cap ``elapsed`` s into the pivot: ``min(1, elapsed /
+    breakout_time)``, 1 with no ramp."""
+    if breakout_time <= 0.0:
+        return 1.0
+    return min(1.0, elapsed / breakout_time)
+
+
+def setdown_fade(
+    elapsed: float, duration: float, rotation: float, slope: float, abort_time: float
+) -> float:
+    """Fraction of the collective cap in the set-down after an abort, ``elapsed`` s ago:
+    ``min(1, d / s)``, how far the vehicle is still turned from the deck (``d`` rad on a
+    deck of slope ``s``), times a linear fade from 1 to 0 over ``abort_time`` s once the
+    ramp back (``duration`` s) is over.
+
+    The thrust brakes the raised side's fall back onto the downhill feet and is gone once
+    they are down; an abort at the breakout (``d`` ~ 0: a downhill gust the feet cannot
+    hold) sets down with none, so the sliding feet get their normal force back. Fading the
+    cap on a clock from the abort, and the slip governor's cut at ``slip_limit``, dropped
+    the raised side: 60 deg/s at the deck and 30-180 deg of roll after ``slid`` aborts
+    on tilted_deck (measured, docs/slope_takeoff.md).
+    """
+    raised = min(1.0, rotation / slope)
+    if abort_time <= 0.0:
+        return raised if elapsed < duration else 0.0
+    return raised * min(1.0, max(0.0, 1.0 - (elapsed - duration) / abort_time))
+
+
 def pivot_step(
     *,
     elapsed: float,
@@ -504,6 +594,7 @@ def pivot_step(
     slip: float,
     vertical_velocity: float,
     takeoff: TakeoffConfig,
+    near_level: bool = False,
 ) -> TakeoffPhase:
     """The phase after one ``PIVOT`` sample.
 
@@ -519,14 +610,19 @@ def pivot_step(
         m, filtered :func:`foot_slip`.
     vertical_velocity:
         m/s, measured (the deck's while the vehicle rests on it).
+    near_level:
+        within ``takeoff.liftoff_lean`` of level (:func:`pivot_level`).
 
     Returns
     -------
-    ``ABORTED_SLID`` if ``slip > slip_limit``; ``SPOOLED`` (lift off) once the ramp is over,
+    ``SPOOLED`` (lift off) if the feet slide (``slip > slip_yield``) ``near_level``;
+    ``ABORTED_SLID`` if ``slip > slip_limit``; ``SPOOLED`` once the ramp is over,
     level has held ``pivot_settle`` and the deck is not rising (``vertical_velocity <=
     heave_rise_limit``) or the wait for that has lasted ``heave_wait``;
     ``ABORTED_CANNOT_LEVEL`` if not ready ``pivot_timeout`` after the ramp; else ``PIVOT``.
     """
+    if near_level and slip > takeoff.slip_yield:
+        return TakeoffPhase.SPOOLED
     if slip > takeoff.slip_limit:
         return TakeoffPhase.ABORTED_SLID
     ready = elapsed >= duration and level_held >= takeoff.pivot_settle

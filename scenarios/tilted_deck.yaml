@@ -4,7 +4,8 @@ name: tilted_deck
 description: >
   Take-off from a deck tilted 15 degrees in roll that heaves, rolls, pitches and jitters,
   through a crosswind "1 - cos" gust during lift-off, to a hover 2 m above its resting point.
-  Realistic rotors (0..2 x hover thrust each, 20 ms motor lag), paper's full RBF-ADRC scheme.
+  Realistic rotors (0..2 x hover thrust each, 20 ms motor lag), paper's full RBF-ADRC scheme,
+  the slope pivot take-off (level on the uphill feet, then lift off vertically).
 duration: 12.0            # s
 seed: 0
 
@@ -54,6 +55,13 @@ controller:
   name: rbf-adrc
   parameters: tuned
   rate: 1000.0            # Hz
+  overrides:              # the slope pivot (docs/slope_takeoff.md): level on the uphill feet,
+    takeoff:              # then lift off vertically; its clean take-off needs no gust
+      mode: pivot
+      pivot_rate: 1.0     # rad/s, and the leash at 0.1 rad: a short turn on the vibrating deck's
+      pivot_lead: 0.1     # lightly loaded feet (1.0 s from the breakout to lift-off, 1.4 s at 0.5)
+      pivot_friction: 0.65  # design friction of the vibrating deck: the feet creep at a lower load
+                            # ratio than on a still one (15 +- 2 deg, inside this friction's 18.2)
 
 disturbances:             # world-frame wrenches at the vehicle's centre of mass
   - type: one_minus_cos   # MIL-F-8785C discrete gust shape

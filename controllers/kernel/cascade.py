@@ -154,7 +154,7 @@ def _ground_phase(p: np.ndarray, s: np.ndarray, f: np.ndarray, m: np.ndarray, r:
     after an abort) or :data:`_FLIGHT_LAW` (``SPOOLED``, ``FLYING``)."""
     phase = s[S_PHASE]
     if phase in (ABORTED_SLID, ABORTED_CANNOT_LEVEL):
-        if s[S_PIVOT_TIME] < max(s[S_PIVOT_DURATION], p[P_ABORT_TIME]):
+        if s[S_PIVOT_TIME] < s[S_PIVOT_DURATION] + p[P_ABORT_TIME]:
             return _PIVOT_LAW  # setting down
         _reset_world(p, s, f, m, r)  # latched: rotors idle, channels held at the measurement
         s[S_PHASE] = phase

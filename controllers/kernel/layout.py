@@ -111,7 +111,10 @@ P_SETTLE_START = 86  # fraction of the touchdown collective
 P_CONTACT_BAND = 87  # m
 P_PIVOT_MARGIN = 88  # multiple of the least collective that turns the vehicle on its feet
 P_SLIP_YIELD = 89  # m: the slide from which the collective cap shrinks
-P_CHANNELS = 90
+P_PAIR_TILT = 90  # rad: resting tilt along the uphill feet's line below which both pivot
+P_LIFTOFF_LEAN = 91  # rad: sliding this near level lifts off at once
+P_BREAKOUT_TIME = 92  # s: the pivot's collective cap rises from zero over this long
+P_CHANNELS = 93
 (
     PC_DT,  # s, the channel's sample time
     PC_KP0,  # designed Kp, 1/s^2 (PID: unused)

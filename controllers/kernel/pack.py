@@ -179,6 +179,9 @@ def _pack_pivot(p: np.ndarray, f: np.ndarray, tk: TakeoffConfig, weight: float, 
     p[layout.P_PIVOT_TIMEOUT] = tk.pivot_timeout
     p[layout.P_SLIP_LIMIT] = tk.slip_limit
     p[layout.P_SLIP_YIELD] = tk.slip_yield
+    p[layout.P_PAIR_TILT] = tk.pair_tilt
+    p[layout.P_LIFTOFF_LEAN] = tk.liftoff_lean
+    p[layout.P_BREAKOUT_TIME] = tk.breakout_time
     p[layout.P_SLIP_GAIN] = dt / (tk.slip_filter + dt)
     p[layout.P_MAX_SLOPE] = tk.max_slope
     p[layout.P_HEAVE_RISE_LIMIT] = tk.heave_rise_limit

@@ -6,7 +6,8 @@ filtered for the slip monitor; at spool-up the resting pose, the pivot feet and 
 are recorded; in ``PIVOT`` the roll/pitch channels track the leashed minimum-jerk ramp to
 level under the friction-limited collective with the attitude-priority mixer, and
 :func:`controllers.kernel.takeoff.pivot_step` decides lift-off or abort; after an abort
-the same law sets the vehicle down along the ramp reversed while the cap fades out.
+the same law sets the vehicle down along the ramp reversed, the cap holding the raised
+side (``setdown_fade``), then fading out.
 """
 
 from __future__ import annotations
@@ -24,13 +25,16 @@ from controllers.kernel.layout import (
     M_VELOCITY,
     P_ABORT_TIME,
     P_ALLOCATION,
+    P_BREAKOUT_TIME,
     P_DT,
     P_FOOT,
     P_HEAVE_RISE_LIMIT,
     P_HEAVE_WAIT,
     P_INERTIA,
     P_LEVEL_TOLERANCE,
+    P_LIFTOFF_LEAN,
     P_MAX_SLOPE,
+    P_PAIR_TILT,
     P_PIVOT_COLLECTIVE,
     P_PIVOT_FRICTION,
     P_PIVOT_HOLD,
@@ -72,7 +76,7 @@ from controllers.kernel.layout import (
 )
 from controllers.kernel.mixer import allocate, mix, mix_airmode
 from controllers.kernel.takeoff import (
-    downhill,
+    breakout_ramp,
     foot_slip,
     leashed,
     pivot_collective_cap,
@@ -81,11 +85,14 @@ from controllers.kernel.takeoff import (
     pivot_level,
     pivot_levers,
     pivot_moment_collective,
+    pivot_normal,
     pivot_reference,
     pivot_rotation,
     pivot_step,
     pivot_torques,
+    setdown_fade,
     slip_governor,
+    slip_relief,
     slope_angle,
 )
 
@@ -111,14 +118,23 @@ def filter_pose(p: np.ndarray, s: np.ndarray, m: np.ndarray) -> None:
 
 
 @kernel_jit_internal
+def _tipping(s: np.ndarray) -> tuple:
+    """The direction the pivot tips towards (:func:`pivot_normal`) and whether the
+    vehicle pivots on a foot pair."""
+    mask = s[S_PIVOT_FEET : S_PIVOT_FEET + 4]
+    nx, ny = pivot_normal(s[S_REST + 3], s[S_REST + 4], mask)
+    feet = 0.0
+    for k in range(4):
+        feet += mask[k]
+    return nx, ny, feet == 2.0
+
+
+@kernel_jit_internal
 def _levers(p: np.ndarray, s: np.ndarray) -> tuple:
     """(a, L) of :func:`pivot_levers` for the resting pose and pivot feet in ``s``."""
+    nx, ny, _ = _tipping(s)
     return pivot_levers(
-        s[S_REST + 3],
-        s[S_REST + 4],
-        s[S_PIVOT_FEET : S_PIVOT_FEET + 4],
-        p[P_FOOT],
-        p[P_ALLOCATION : P_ALLOCATION + 16],
+        nx, ny, s[S_PIVOT_FEET : S_PIVOT_FEET + 4], p[P_FOOT], p[P_ALLOCATION : P_ALLOCATION + 16]
     )
 
 
@@ -132,7 +148,9 @@ def begin_pivot(p: np.ndarray, s: np.ndarray, m: np.ndarray) -> None:
     slope = slope_angle(roll, pitch)
     for i in range(6):
         s[S_REST + i] = s[S_POSE + i]
-    pivot_feet(roll, pitch, p[P_FOOT], p[P_FOOT + 1], s[S_PIVOT_FEET : S_PIVOT_FEET + 4])
+    pivot_feet(
+        roll, pitch, p[P_FOOT], p[P_FOOT + 1], p[P_PAIR_TILT], s[S_PIVOT_FEET : S_PIVOT_FEET + 4]
+    )
     s[S_PIVOT_DURATION] = pivot_duration(slope, p[P_PIVOT_RATE], p[P_PIVOT_MIN_TIME])
     s[S_PIVOT_SLOPE] = slope
     s[S_RAMP], s[S_RAMP + 1], s[S_RAMP + 2], s[S_RAMP + 3] = roll, pitch, 0.0, 0.0
@@ -149,17 +167,6 @@ def begin_pivot(p: np.ndarray, s: np.ndarray, m: np.ndarray) -> None:
     else:
         s[S_PHASE] = ABORTED_CANNOT_LEVEL
         s[S_PIVOT_TIME] = np.inf
-
-
-@kernel_jit_internal
-def _tipping(s: np.ndarray) -> tuple:
-    """The downhill direction at rest (:func:`downhill`) and whether the vehicle pivots
-    on a foot pair."""
-    nx, ny = downhill(s[S_REST + 3], s[S_REST + 4])
-    feet = 0.0
-    for k in range(4):
-        feet += s[S_PIVOT_FEET + k]
-    return nx, ny, feet == 2.0
 
 
 @kernel_jit_internal
@@ -223,11 +230,14 @@ def pivot_update(
         s[S_PIVOT_SLOPE], rotation, weight, *_levers(p, s), p[P_FOOT + 1] + p[P_FOOT + 2]
     )
     cap = min(cap, p[P_PIVOT_MARGIN] * moment)
-    cap *= slip_governor(s[S_SLIP], p[P_SLIP_YIELD], p[P_SLIP_LIMIT])  # friction spent
-    if not pivoting:  # setting down: the cap fades out over abort_time
-        abort_time = p[P_ABORT_TIME]
-        fade = 1.0 - s[S_PIVOT_TIME] / abort_time if abort_time > 0.0 else 0.0
-        cap *= max(0.0, fade)
+    if pivoting:
+        governor = slip_governor(s[S_SLIP], p[P_SLIP_YIELD], p[P_SLIP_LIMIT])  # friction spent
+        cap *= slip_relief(governor, s[S_PIVOT_SLOPE], rotation)
+        cap *= breakout_ramp(s[S_PIVOT_TIME], p[P_BREAKOUT_TIME])
+    else:
+        cap *= setdown_fade(
+            s[S_PIVOT_TIME], s[S_PIVOT_DURATION], rotation, s[S_PIVOT_SLOPE], p[P_ABORT_TIME]
+        )
     if f[F_AIRMODE]:
         wrench[0] = min(p[P_PIVOT_COLLECTIVE] * weight, cap)
         mix_airmode(p, wrench, cap, forces)
@@ -246,6 +256,7 @@ def pivot_update(
     tolerance = p[P_LEVEL_TOLERANCE]
     nx, ny, pair = _tipping(s)
     level = pivot_level(roll, pitch, nx, ny, pair, tolerance)
+    near_level = pivot_level(roll, pitch, nx, ny, pair, p[P_LIFTOFF_LEAN])
     s[S_LEVEL_HELD] = s[S_LEVEL_HELD] + p[P_DT] if level else 0.0
     s[S_PIVOT_TIME] += p[P_DT]
     s[S_THRUST] = wrench[0]
@@ -264,6 +275,8 @@ def pivot_update(
         p[P_HEAVE_RISE_LIMIT],
         p[P_HEAVE_WAIT],
         p[P_PIVOT_TIMEOUT],
+        near_level,
+        p[P_SLIP_YIELD],
     )
     if phase == SPOOLED:
         # Lift-off: the altitude loop starts clean; the attitude loops keep running (their

@@ -16,6 +16,7 @@ from controllers.kernel.jit import kernel_inline, kernel_jit
 from controllers.kernel.layout import ABORTED_CANNOT_LEVEL, ABORTED_SLID, PIVOT, SPOOLED
 
 __all__ = [
+    "breakout_ramp",
     "downhill",
     "foot_slip",
     "leashed",
@@ -26,12 +27,15 @@ __all__ = [
     "pivot_level",
     "pivot_levers",
     "pivot_moment_collective",
+    "pivot_normal",
     "pivot_reference",
     "pivot_rotation",
     "pivot_step",
     "pivot_torques",
     "rotation_zyx",
+    "setdown_fade",
     "slip_governor",
+    "slip_relief",
     "slope_angle",
 ]
 
@@ -110,10 +114,15 @@ def leashed(reference: float, measured: float, lead: float) -> float:
 
 @kernel_inline
 def pivot_feet(
-    rest_roll: float, rest_pitch: float, span: float, depth: float, mask: np.ndarray
+    rest_roll: float,
+    rest_pitch: float,
+    span: float,
+    depth: float,
+    pair_tilt: float,
+    mask: np.ndarray,
 ) -> None:
-    """Into ``mask`` (4,): 1.0 for the feet within 5 mm of the highest at rest, else 0.0
-    (``controllers.takeoff.pivot_feet``)."""
+    """Into ``mask`` (4,): 1.0 for the feet within ``2 span sin(pair_tilt)`` of the
+    highest at rest, else 0.0 (``controllers.takeoff.pivot_feet``)."""
     r = rotation_zyx(rest_roll, rest_pitch, 0.0)
     heights = np.empty(4)
     top = -np.inf
@@ -121,8 +130,9 @@ def pivot_feet(
         sx, sy = _SIGNS[k]
         heights[k] = _apply(r, 2, sx * span, sy * span, -depth)
         top = max(top, heights[k])
+    band = 2.0 * span * math.sin(pair_tilt)
     for k in range(4):
-        mask[k] = 1.0 if heights[k] >= top - 0.005 else 0.0
+        mask[k] = 1.0 if heights[k] >= top - band else 0.0
 
 
 @kernel_jit
@@ -173,6 +183,25 @@ def downhill(rest_roll: float, rest_pitch: float) -> tuple:
 
 
 @kernel_jit
+def pivot_normal(rest_roll: float, rest_pitch: float, mask: np.ndarray) -> tuple:
+    """Unit body-plane direction the pivot tips towards (``controllers.takeoff.
+    pivot_normal``): on a foot pair the normal of its line towards the COM, else
+    :func:`downhill`."""
+    count = 0.0
+    mx, my = 0.0, 0.0
+    for k in range(4):
+        if mask[k] != 0.0:
+            sx, sy = _SIGNS[k]
+            count += 1.0
+            mx += sx
+            my += sy
+    if count == 2.0:
+        size = math.hypot(mx, my)
+        return -mx / size, -my / size
+    return downhill(rest_roll, rest_pitch)
+
+
+@kernel_jit
 def pivot_torques(
     tau_x: float, tau_y: float, tau_z: float, nx: float, ny: float, pair: bool
 ) -> tuple:
@@ -193,6 +222,16 @@ def slip_governor(slip: float, slip_yield: float, slip_limit: float) -> float:
 
 
 @kernel_jit
+def slip_relief(governor: float, slope: float, rotation: float) -> float:
+    """The governor's fraction in proportion to the lean left
+    (``controllers.takeoff.slip_relief``)."""
+    if slope <= 0.0:
+        return governor
+    lean = slope - min(rotation, slope)
+    return 1.0 - (1.0 - governor) * min(1.0, math.sin(lean) / math.sin(slope))
+
+
+@kernel_jit
 def pivot_level(
     roll: float, pitch: float, nx: float, ny: float, pair: bool, tolerance: float
 ) -> bool:
@@ -205,12 +244,12 @@ def pivot_level(
 
 @kernel_jit
 def pivot_levers(
-    rest_roll: float, rest_pitch: float, mask: np.ndarray, span: float, allocation: np.ndarray
+    nx: float, ny: float, mask: np.ndarray, span: float, allocation: np.ndarray
 ) -> tuple:
-    """(a, L), m: the COM's distance downhill of the pivot feet (``mask``) and the thrust's
-    lever (``controllers.takeoff.pivot_levers``); the rotors' body (x, y) are read from
-    ``allocation`` (16,), A row-major (``tau_x = y_i T_i``, ``tau_y = -x_i T_i``)."""
-    nx, ny = downhill(rest_roll, rest_pitch)
+    """(a, L), m: the COM's distance along ``(nx, ny)`` (:func:`pivot_normal`) from the
+    pivot feet (``mask``) and the thrust's lever (``controllers.takeoff.pivot_levers``);
+    the rotors' body (x, y) are read from ``allocation`` (16,), A row-major (``tau_x = y_i
+    T_i``, ``tau_y = -x_i T_i``)."""
     a = -np.inf
     for k in range(4):
         if mask[k] != 0.0:
@@ -263,6 +302,27 @@ def pivot_collective_cap(
 
 
 @kernel_inline
+def breakout_ramp(elapsed: float, breakout_time: float) -> float:
+    """Fraction of the collective cap ``elapsed`` s into the pivot
+    (``controllers.takeoff.breakout_ramp``)."""
+    if breakout_time <= 0.0:
+        return 1.0
+    return min(1.0, elapsed / breakout_time)
+
+
+@kernel_jit
+def setdown_fade(
+    elapsed: float, duration: float, rotation: float, slope: float, abort_time: float
+) -> float:
+    """Fraction of the collective cap in the set-down (``controllers.takeoff.
+    setdown_fade``)."""
+    raised = min(1.0, rotation / slope)
+    if abort_time <= 0.0:
+        return raised if elapsed < duration else 0.0
+    return raised * min(1.0, max(0.0, 1.0 - (elapsed - duration) / abort_time))
+
+
+@kernel_inline
 def pivot_step(
     elapsed: float,
     duration: float,
@@ -274,9 +334,13 @@ def pivot_step(
     heave_rise_limit: float,
     heave_wait: float,
     pivot_timeout: float,
+    near_level: bool,
+    slip_yield: float,
 ) -> float:
     """The phase after one ``PIVOT`` sample (``controllers.takeoff.pivot_step``): slid,
     lift-off (``SPOOLED``), cannot level or still ``PIVOT``."""
+    if near_level and slip > slip_yield:
+        return SPOOLED
     if slip > slip_limit:
         return ABORTED_SLID
     ready = elapsed >= duration and level_held >= pivot_settle

@@ -155,15 +155,18 @@ takeoff:
   pivot_friction: 0.75  # friction the pivot designs for (feet: 1): caps the collective
   pivot_margin: 1.5  # collective cap: this x the least whose moment turns the vehicle on its feet (1.25 stalled short of level)
   pivot_hold: 0.9  # collective cap in PIVOT, fraction of the weight
+  breakout_time: 0.1  # s: the cap rises from zero over this long (a step unloaded the vibrating tilted_deck's feet)
   pivot_mixer: airmode  # torque first during PIVOT (collective_first: the flight mixer)
   level_tolerance: 0.01  # rad: level on the pivot
   pivot_settle: 0.1  # s level before lift-off may start
   pivot_timeout: 1.5  # s after the ramp: not level -> ABORTED_CANNOT_LEVEL
   slip_limit: 0.004  # m horizontal slide of a pivot foot -> ABORTED_SLID
   slip_yield: 0.002  # m: from this slide on the collective cap shrinks, to zero at slip_limit
+  pair_tilt: 0.0524  # rad (3 deg): tilt along the uphill feet's line below which both pivot (tilted_deck pitches 1.5 deg)
+  liftoff_lean: 0.07  # rad (4 deg): feet sliding this near level lift off at once (near level less thrust buys no friction)
   slip_filter: 0.03  # s, filter on the slip estimate
   max_slope: 0.5236  # rad (30 deg): refused at once beyond
   heave_rise_limit: 0.02  # m/s: lift off only when the deck is not rising faster
   heave_wait: 3.5  # s longest wait for that once level
-  abort_time: 0.6  # s: after an abort, set down (attitude back to the deck, collective fading)
+  abort_time: 0.6  # s: after an abort, set down (attitude back to the deck, the cap holding the raised side), then the collective fades over this
   foot: [0.15, 0.12, 0.02]  # m: feet at (+-0.15, +-0.15, -0.12), radius 0.02 (models/quadrotor.xml)

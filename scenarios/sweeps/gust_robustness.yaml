@@ -10,6 +10,8 @@ overrides:
   - duration=8                    # s: climb (0.5-3.5 s) and gust (0.8-2.8 s) and settle
   - sensors.position_std=0.002    # m, so seeds differ
   - sensors.attitude_std_deg=0.1
+  - controller.overrides.takeoff.mode=normal  # the lift-off normal to the deck (tilted_deck
+                                  # flies the slope pivot; docs/slope_takeoff.md)
 controllers: [ladrc, rbf-adrc, pid]
 seeds: [0, 1, 2]
 grid:

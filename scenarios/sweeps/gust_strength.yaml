@@ -14,6 +14,8 @@ overrides:
                                   # as the take-off test: the steady wind from 4 s stays out
   - sensors.position_std=0.002    # m, so seeds differ
   - sensors.attitude_std_deg=0.1
+  - controller.overrides.takeoff.mode=normal  # the lift-off normal to the deck (tilted_deck
+                                  # flies the slope pivot; docs/slope_takeoff.md)
 controllers: [ladrc, rbf-adrc, pid]
 seeds: [0, 1, 2]
 grid:

@@ -8,10 +8,10 @@ from quadsim.cli.main import main
 
 
 def test_takeoff_line_names_what_a_short_run_misses(tmp_path, capsys):
-    # 2 s: lifts off at ~1 s but the climb reference settles at 3.5 s, so "hover within
-    # 0.05 m" cannot hold yet: the verdict must say so, as metrics.json does.
+    # 2.5 s: the pivot lifts off at ~2 s but the climb reference settles at 3.5 s, so
+    # "hover within 0.05 m" cannot hold yet: the verdict must say so, as metrics.json does.
     out = tmp_path / "run"
-    code = main(["scenario", "tilted_deck", "--set", "duration=2", "--out", str(out), "--quiet"])
+    code = main(["scenario", "tilted_deck", "--set", "duration=2.5", "--out", str(out), "--quiet"])
     assert code == 0
     line = next(x for x in capsys.readouterr().out.splitlines() if x.startswith("take-off"))
     takeoff = json.loads((out / "metrics.json").read_text())["takeoff"]

@@ -24,7 +24,7 @@ from quadsim.sinks.export import (
 @pytest.fixture(scope="module")
 def run_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
     out = tmp_path_factory.mktemp("run")
-    result = quadsim.run("tilted_deck", duration=1.2, out=out)
+    result = quadsim.run("tilted_deck", duration=2.5, out=out)  # the pivot lifts off at ~2 s
     assert result.liftoff_time is not None  # the airborne column holds both values
     return out
 

@@ -28,7 +28,7 @@ def _assert_same(a: dict, b: dict) -> None:
 
 
 def test_evaluate_metrics_json_and_sweep_row_agree(tmp_path) -> None:
-    overrides = ["duration=1.5", "seed=4"]
+    overrides = ["duration=2.5", "seed=4"]  # the pivot lifts off at ~1.7 s
     result = quadsim.run("tilted_deck", overrides=overrides)
     evaluated = _flat(quadsim.evaluate(result))
     assert evaluated["takeoff.liftoff_time_s"] is not None  # premise: the deck metrics ran
@@ -39,7 +39,7 @@ def test_evaluate_metrics_json_and_sweep_row_agree(tmp_path) -> None:
     written.pop("run")
     _assert_same(evaluated, _flat(written))
     case = sweep.Case(index=0, case_id="c0", overrides=(("seed", 4),))
-    row = sweep.run_case("tilted_deck", ["duration=1.5"], case)
+    row = sweep.run_case("tilted_deck", ["duration=2.5"], case)
     assert row["status"] == "ok"
     _assert_same(
         evaluated, {k[len("metric.") :]: v for k, v in row.items() if k.startswith("metric.")}

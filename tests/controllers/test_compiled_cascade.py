@@ -409,8 +409,9 @@ def _on_uphill_feet(rest: np.ndarray, euler: np.ndarray) -> np.ndarray:
     """COM positions (samples, 3) turning from the resting pose ``rest`` (x, y, z, roll,
     pitch, yaw) to ``euler`` (samples, 3: one of roll, pitch changing, yaw fixed) about the
     uphill foot, its sphere rolling on the deck without sliding."""
-    span, depth, radius = TakeoffConfig().foot
-    foot = np.array(pivot_feet(rest[3], rest[4], (span, depth, radius))[0])
+    cfg = TakeoffConfig()
+    span, depth, radius = cfg.foot
+    foot = np.array(pivot_feet(rest[3], rest[4], (span, depth, radius), cfg.pair_tilt)[0])
     r0 = np.array(rotation_zyx(*rest[3:]))
     centre0 = rest[:3] + r0 @ foot
     yaw = np.array(rotation_zyx(0.0, 0.0, rest[5]))

@@ -191,8 +191,8 @@ def test_pivot_functions_equal_the_reference() -> None:
         r0, r1 = tuple(rest[3:]), tuple(pose[3:])
         roll, pitch, yaw = r1
         fraction, elapsed, duration = rng.uniform(-0.2, 1.2), rng.uniform(0, 1), rng.uniform(0.3, 1)
-        kt.pivot_feet(roll, pitch, span, depth, mask)
-        feet = rt.pivot_feet(roll, pitch, cfg.foot)
+        kt.pivot_feet(roll, pitch, span, depth, cfg.pair_tilt, mask)
+        feet = rt.pivot_feet(roll, pitch, cfg.foot, cfg.pair_tilt)
         chosen = [
             (sx * span, sy * span, -depth) for (sx, sy), k in zip(signs, mask, strict=True) if k
         ]
@@ -228,6 +228,7 @@ def test_pivot_step_equals_the_reference() -> None:
     for _ in range(2000):
         elapsed, level_held = rng.uniform(0, 3), rng.choice([0.0, rng.uniform(0, 4)])
         slip, vz = rng.uniform(0, 0.005), rng.uniform(-0.1, 0.1)
+        near = bool(rng.integers(2))
         want = rt.pivot_step(
             elapsed=elapsed,
             duration=0.5,
@@ -235,6 +236,7 @@ def test_pivot_step_equals_the_reference() -> None:
             slip=slip,
             vertical_velocity=vz,
             takeoff=cfg,
+            near_level=near,
         )
         got = kt.pivot_step(
             elapsed,
@@ -247,6 +249,8 @@ def test_pivot_step_equals_the_reference() -> None:
             cfg.heave_rise_limit,
             cfg.heave_wait,
             cfg.pivot_timeout,
+            near,
+            cfg.slip_yield,
         )
         assert got == float(want)
         seen.add(want)

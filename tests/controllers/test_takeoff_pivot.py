@@ -148,8 +148,8 @@ def test_moment_collective_is_the_statics_of_the_breakout(
 ) -> None:
     roll, pitch = math.radians(roll_deg), math.radians(pitch_deg)
     foot = TakeoffConfig().foot
-    feet = pivot_feet(roll, pitch, foot)
-    a, lever = pivot_levers(roll, pitch, feet, ROTORS_X)
+    feet = pivot_feet(roll, pitch, foot, TakeoffConfig().pair_tilt)
+    a, lever = pivot_levers(rt.pivot_normal(roll, pitch, feet), feet, ROTORS_X)
     across = len(feet) == 2  # a foot pair, or one corner foot on the diagonal
     want = (0.15, 0.397487) if across else (0.212132, 0.387132)  # 10 + 10 deg: near 45 deg
     assert (a, lever) == pytest.approx(want, rel=1e-3)
@@ -163,7 +163,8 @@ def test_moment_collective_is_the_statics_of_the_breakout(
 
 def test_new_pivot_functions_equal_their_reference() -> None:
     """``controllers.kernel.takeoff`` against ``controllers.takeoff`` to round-off, on random
-    resting poses: levers, moment collective, tipping torques, level test, slip governor."""
+    resting poses: levers, moment collective, tipping torques, level test, slip governor
+    and its relief, the breakout ramp and the set-down fade."""
     rng = np.random.default_rng(5)
     cfg = TakeoffConfig()
     allocation = Mixer(VehicleParams()).matrix
@@ -171,12 +172,15 @@ def test_new_pivot_functions_equal_their_reference() -> None:
     mask = np.empty(4)
     for _ in range(300):
         roll, pitch = rng.normal(0.0, 0.25, 2)
-        kt.pivot_feet(roll, pitch, cfg.foot[0], cfg.foot[1], mask)
-        feet = rt.pivot_feet(roll, pitch, cfg.foot)
-        n = rt.downhill(roll, pitch)
-        assert kt.downhill(roll, pitch) == pytest.approx(n, rel=1e-12, abs=1e-15)
-        levers = rt.pivot_levers(roll, pitch, feet, rotors)
-        got = kt.pivot_levers(roll, pitch, mask, cfg.foot[0], allocation.ravel())
+        kt.pivot_feet(roll, pitch, cfg.foot[0], cfg.foot[1], cfg.pair_tilt, mask)
+        feet = rt.pivot_feet(roll, pitch, cfg.foot, cfg.pair_tilt)
+        assert kt.downhill(roll, pitch) == pytest.approx(
+            rt.downhill(roll, pitch), rel=1e-12, abs=1e-15
+        )
+        n = rt.pivot_normal(roll, pitch, feet)
+        assert kt.pivot_normal(roll, pitch, mask) == pytest.approx(n, rel=1e-12, abs=1e-15)
+        levers = rt.pivot_levers(n, feet, rotors)
+        got = kt.pivot_levers(*n, mask, cfg.foot[0], allocation.ravel())
         assert got == pytest.approx(levers, rel=1e-12)
         slope, rotation = abs(roll) + abs(pitch), rng.uniform(0.0, 0.5)
         args = (slope, rotation, 19.6, *levers, 0.14)
@@ -192,6 +196,15 @@ def test_new_pivot_functions_equal_their_reference() -> None:
         slip = rng.uniform(0.0, 0.005)
         want = rt.slip_governor(slip, 0.002, 0.004)
         assert kt.slip_governor(slip, 0.002, 0.004) == pytest.approx(want, rel=1e-12)
+        slope, turned = rng.uniform(0.0, 0.4), rng.uniform(0.0, 0.5)
+        relief = rt.slip_relief(want, slope, turned)
+        assert kt.slip_relief(want, slope, turned) == pytest.approx(relief, rel=1e-12)
+        elapsed, duration = rng.uniform(0.0, 1.5), rng.uniform(0.3, 0.6)
+        fade = rt.setdown_fade(elapsed, duration, turned, slope + 0.01, 0.6)
+        assert kt.setdown_fade(elapsed, duration, turned, slope + 0.01, 0.6) == pytest.approx(
+            fade, rel=1e-12, abs=1e-15
+        )
+        assert kt.breakout_ramp(elapsed, 0.1) == rt.breakout_ramp(elapsed, 0.1)
     assert rt.pivot_torques(1.0, 2.0, 3.0, (0.0, -1.0), True) == (1.0, 0.0, 0.0)  # roll axis
     assert rt.slip_governor(0.003, 0.002, 0.004) == pytest.approx(0.5)
 
@@ -244,6 +257,46 @@ def test_pivot_step_sequence() -> None:
     assert pivot_step(elapsed=0.2, level_held=0.0, **slid) is TakeoffPhase.ABORTED_SLID
     late = 0.6 + cfg.pivot_timeout
     assert pivot_step(elapsed=late, level_held=0.0, **step) is TakeoffPhase.ABORTED_CANNOT_LEVEL
+    # sliding near level: lift off at once, even past the slide that aborts
+    sliding = {**step, "slip": 1.01 * cfg.slip_limit, "near_level": True}
+    assert pivot_step(elapsed=0.2, level_held=0.0, **sliding) is TakeoffPhase.SPOOLED
+    creeping = {**step, "slip": 0.99 * cfg.slip_yield, "near_level": True}
+    assert pivot_step(elapsed=0.2, level_held=0.0, **creeping) is TakeoffPhase.PIVOT
+
+
+def test_a_moving_decks_pitch_keeps_the_uphill_pair_and_its_line() -> None:
+    """15 deg of roll with the deck pitched 1.5 deg (tilted_deck's motion) pivots on the two
+    uphill feet about their own line (body x), not about the downhill direction's normal;
+    10 + 10 deg (a 14.1 deg diagonal) keeps its one corner foot."""
+    cfg = TakeoffConfig()
+    span, depth, _ = cfg.foot
+    roll, pitch = math.radians(15.0), math.radians(1.5)
+    feet = pivot_feet(roll, pitch, cfg.foot, cfg.pair_tilt)
+    assert set(feet) == {(span, span, -depth), (-span, span, -depth)}
+    assert rt.pivot_normal(roll, pitch, feet) == pytest.approx((0.0, -1.0))
+    assert rt.downhill(roll, pitch)[0] > 0.05  # premise: the downhill direction is not it
+    assert len(pivot_feet(math.radians(15.0), math.radians(1.0), cfg.foot, 0.0)) == 1
+    corner = pivot_feet(math.radians(10.0), math.radians(10.0), cfg.foot, cfg.pair_tilt)
+    assert len(corner) == 1
+
+
+def test_slip_relief_cuts_at_the_breakout_and_not_near_level() -> None:
+    """The governor's cut buys normal force only while lean is left: the full cut at the
+    breakout, none once level; the set-down holds the raised side in proportion to the
+    turn left and fades after its ramp; the breakout ramp rises over breakout_time."""
+    slope = math.radians(16.0)
+    assert rt.slip_relief(0.25, slope, 0.0) == pytest.approx(0.25)
+    assert rt.slip_relief(0.25, slope, slope) == pytest.approx(1.0)
+    assert rt.slip_relief(0.25, 0.0, 0.0) == pytest.approx(0.25)  # level deck: the full cut
+    half = math.radians(8.0)
+    want = 1.0 - 0.75 * math.sin(slope - half) / math.sin(slope)
+    assert rt.slip_relief(0.25, slope, half) == pytest.approx(want)
+    assert rt.setdown_fade(0.2, 0.3, slope, slope, 0.6) == pytest.approx(1.0)
+    assert rt.setdown_fade(0.2, 0.3, 0.0, slope, 0.6) == pytest.approx(0.0)
+    assert rt.setdown_fade(0.6, 0.3, slope, slope, 0.6) == pytest.approx(0.5)
+    assert rt.setdown_fade(1.0, 0.3, slope, slope, 0.6) == pytest.approx(0.0)
+    assert rt.breakout_ramp(0.05, 0.1) == pytest.approx(0.5)
+    assert rt.breakout_ramp(0.3, 0.1) == 1.0 and rt.breakout_ramp(0.0, 0.0) == 1.0
 
 
 def _cascade(**takeoff: float | str):

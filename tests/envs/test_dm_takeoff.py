@@ -33,7 +33,7 @@ def _episode(env, controller):
 
 
 def test_rbf_adrc_through_the_env_reproduces_the_simulation_bit_for_bit() -> None:
-    overrides = ["duration=1.3", "controller.name=rbf-adrc"]
+    overrides = ["duration=2.5", "controller.name=rbf-adrc"]  # the pivot lifts off at ~2 s
     scenario, _ = load_scenario("tilted_deck", overrides=overrides)
     result = run_one(scenario, build_scenario_controller(scenario))
     assert result.liftoff_time is not None  # premise: lift-off and the gust onset are inside

@@ -117,7 +117,7 @@ def test_rgb_array_render_draws_the_scene() -> None:
 def test_rbf_adrc_through_the_gym_env_flies_the_run() -> None:
     """Forces pass the [-1, 1] mapping and back, so equal to rounding, not bit for bit
     (test_dm_takeoff.py has the bit-exact check in newtons)."""
-    overrides = ["duration=1.2", "seed=7", "controller.name=rbf-adrc"]
+    overrides = ["duration=2.5", "seed=7", "controller.name=rbf-adrc"]  # lift-off at ~2 s
     scenario, _ = load_scenario("tilted_deck", overrides=overrides)
     result = run_one(scenario, build_scenario_controller(scenario))
     env = DeckTakeoffEnv("tilted_deck", overrides=overrides, action_repeat=1)

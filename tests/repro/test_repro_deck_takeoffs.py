@@ -22,6 +22,10 @@ from quadsim.analysis.compare import metrics_for, run_controller
 
 SEEDS = range(10)
 DURATION = 4.5
+MODE = "controller.overrides.takeoff.mode=normal"
+"""The lift-off normal to the deck these criteria are for: tilted_deck flies the slope pivot
+by default, whose goal (``tests/sim/test_slope_takeoff_matrix.py``) counts the feet's slide,
+not the COM's (which turns ~5 cm about the uphill feet), and which lifts off ~0.8 s later."""
 LATE_LEVEL = {"tilted_deck": 0, "offshore_deck": 1}
 """Seeds that may level up to 0.1 s after the 1.5 s limit (and are otherwise clean)."""
 
@@ -30,7 +34,9 @@ LATE_LEVEL = {"tilted_deck": 0, "offshore_deck": 1}
 def test_takeoff_is_clean_across_seeds(scenario: str) -> None:
     failures, late = [], []
     for seed in SEEDS:
-        result = run_controller(scenario, "rbf-adrc", [f"seed={seed}", f"duration={DURATION}"])
+        result = run_controller(
+            scenario, "rbf-adrc", [f"seed={seed}", f"duration={DURATION}", MODE]
+        )
         assert result.scenario.vehicle.actuators == "realistic"  # premise
         t = metrics_for(result)["takeoff"]
         problems = []

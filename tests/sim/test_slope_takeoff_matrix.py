@@ -1,8 +1,9 @@
 """The slope take-off matrix (docs/slope_takeoff.md, "Measured"), a representative subset
 on seeds neither the tuning (0-19), the studies (21-24, 31-33, 41-43) nor the table
 (51-53) used: the pivot (``takeoff.mode: pivot``) meets the goals in roll, pitch and both,
-with no gust and with a 3 N gust uphill or downhill, and on the heaving offshore deck;
-beyond the slope that friction allows it ends on the deck with a clear abort.
+with no gust and with a 3 N gust uphill or downhill, on the heaving offshore deck and on
+tilted_deck (15 deg, rolling, pitching, heaving, vibrating) with its lift-off gust turned
+off; beyond the slope that friction allows it ends on the deck with a clear abort.
 
 The limits are the quasi-static ones of the doc, recomputed here from the geometry
 (``models/quadrotor.xml``) and not from any run."""
@@ -11,6 +12,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import pytest
 
 import quadsim
@@ -45,10 +47,12 @@ def breakout_limit_deg(mu: float, downhill_gust_n: float, levers=PAIR) -> float:
     return deg
 
 
-def _takeoff(
+def _run(
     scenario: str, controller: str, seed: int, roll: float = 0.0, pitch: float = 0.0, gust=0.0
-) -> dict:
+) -> quadsim.RunResult:
     overrides = ["controller.overrides.takeoff.mode=pivot"]
+    if scenario == "tilted_deck":  # its lift-off gust, along +y (uphill)
+        overrides.append(f"disturbances.0.force=[0.0, {gust}, 0.0]")
     if scenario == "slope_deck":
         ux, uy = -math.tan(math.radians(pitch)), math.tan(math.radians(roll))  # uphill
         size = math.hypot(ux, uy)
@@ -62,7 +66,13 @@ def _takeoff(
         scenario, controller=controller, seed=seed, duration=DURATION_S, overrides=overrides
     )
     assert result.status == "ok", result.reason
-    return quadsim.evaluate(result)["takeoff"]
+    return result
+
+
+def _takeoff(
+    scenario: str, controller: str, seed: int, roll: float = 0.0, pitch: float = 0.0, gust=0.0
+) -> dict:
+    return quadsim.evaluate(_run(scenario, controller, seed, roll, pitch, gust))["takeoff"]
 
 
 def test_the_stated_limits_follow_from_the_geometry() -> None:
@@ -96,6 +106,29 @@ def test_pivot_meets_the_goals_within_the_limit(
 
 def test_pivot_meets_the_goals_on_the_heaving_offshore_deck() -> None:
     assert_meets_slope_goal(_takeoff("offshore_deck", "rbf-adrc", 66))
+
+
+@pytest.mark.parametrize(
+    ("controller", "gust", "seed"), [("rbf-adrc", 0.0, 101), ("ladrc", 0.0, 103)]
+)
+def test_pivot_meets_the_goals_on_tilted_deck_without_its_gust(
+    controller: str, gust: float, seed: int
+) -> None:
+    """The rolling, pitching, heaving and vibrating 15 deg deck with its lift-off gust
+    turned off: the clean take-off does not depend on the gust."""
+    assert_meets_slope_goal(_takeoff("tilted_deck", controller, seed, gust=gust))
+
+
+def test_against_a_downhill_gust_tilted_deck_ends_slid_on_its_feet() -> None:
+    """3 N downhill on the moving deck (16.3-16.6 deg during the gust, at the 17.3 deg
+    quasi-static limit of mu = 1): the feet cannot hold the breakout; the take-off ends
+    ``slid`` and the set-down leaves the vehicle on its feet, within a few degrees of the
+    deck's own roll (at most 17 deg), not tumbling."""
+    result = _run("tilted_deck", "rbf-adrc", 105, gust=-3.0)
+    t = quadsim.evaluate(result)["takeoff"]
+    assert t["abort"] == "slid" and t["liftoff_time_s"] is None
+    roll = result.telemetry["euler"][:, 0]
+    assert float(np.max(np.abs(roll))) < math.radians(17.0 + 5.0)
 
 
 @pytest.mark.parametrize(("roll", "pitch", "seed"), [(25.0, 0.0, 67), (12.0, 12.0, 69)])

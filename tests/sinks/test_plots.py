@@ -22,7 +22,8 @@ from quadsim.sinks.sweep_labels import metric_label, parameter_label
 
 @pytest.fixture(scope="module")
 def takeoff():
-    """1.5 s of tilted_deck: idle on the deck until about 1 s, then lift-off."""
+    """1.5 s of tilted_deck: idle on the deck until about 1 s, then the slope pivot (the
+    attitude target starts at the deck's)."""
     scenario, _ = load_scenario("tilted_deck", overrides=["duration=1.5"])
     result = run_one(scenario, build_scenario_controller(scenario))
     return result.telemetry, scenario
