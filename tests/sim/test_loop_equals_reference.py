@@ -79,7 +79,9 @@ def test_every_scenario_and_controller_equals_the_reference(name: str, controlle
     ids=["envelope", "mujoco-warning", "floor-strike"],
 )
 def test_failures_end_as_in_the_reference(name: str, force, cause: str) -> None:
-    base = load_scenario(name, overrides=["duration=2.2", "seed=1"])[0]
+    # the lift-off normal to the deck, airborne by 1.3 s (tilted_deck's pivot is still on it)
+    normal = "controller.overrides.takeoff.mode=normal"
+    base = load_scenario(name, overrides=["duration=2.2", "seed=1", normal])[0]
     scenario = dataclasses.replace(base, disturbances=(StepWrench(start=1.3, force=force),))
     want = _reference(scenario)
     assert want.status is not RunStatus.OK and cause in want.reason  # premise
