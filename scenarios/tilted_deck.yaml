@@ -62,6 +62,8 @@ controller:
       pivot_lead: 0.1     # lightly loaded feet (1.0 s from the breakout to lift-off, 1.4 s at 0.5)
       pivot_friction: 0.65  # design friction of the vibrating deck: the feet creep at a lower load
                             # ratio than on a still one (15 +- 2 deg, inside this friction's 18.2)
+      slip_limit: 0.005     # m, and the cap shrinking from 2.5 mm: the slide estimate (world-
+      slip_yield: 0.0025    # horizontal foot motion) counts the deck's own roll and pitch, ~1 mm
 
 disturbances:             # world-frame wrenches at the vehicle's centre of mass
   - type: one_minus_cos   # MIL-F-8785C discrete gust shape
