@@ -1,8 +1,8 @@
 """One command, one table: how far the closed loop is from MuJoCo's own stepping rate.
 
 ``python -m bench [--duration S] [--memory-duration S] [--batch N] [--workers W]
-[--vector-batch N] [--vector-duration S] [--no-cold] [--json PATH]`` measures, for the
-base scenario's compiled model and integrator in this process:
+[--vector-batch N] [--vector-duration S] [--single-duration S] [--no-cold] [--json PATH]``
+measures, for the base scenario's compiled model and integrator in this process:
 
 * ``raw``: ``mj_step`` steps/s with constant controls (hover thrust), in one C call
   (``nstep``) and in a Python loop of single steps;
@@ -13,7 +13,8 @@ base scenario's compiled model and integrator in this process:
   run (and its growth over the same process before the run);
 * ``batch``: env-steps/s of N worlds in the one loop (:func:`quadsim.sim.run.run`, one
   ``mujoco.batch.Batch``) and of N runs spread over ``--workers`` processes;
-* ``single``: rbf-adrc on ``hover`` and ``tilted_deck``, closed-loop steps/s over raw
+* ``single``: rbf-adrc on ``hover`` and ``tilted_deck`` for their own durations
+  (``--single-duration`` sets another), closed-loop steps/s over raw
   ``mj_step`` of the same compiled model in this process (the goal's measure), and over
   ``mj_step`` replaying the run's own inputs (:mod:`bench.replay`), with the loop's
   overhead per step against that replay;
@@ -125,6 +126,7 @@ def run_benchmarks(
     vector_batch: int = 256,
     vector_duration: float = 1.0,
     cold: bool = True,
+    single_duration: float | None = None,
 ) -> dict[str, Any]:
     """All measurements as a JSON-serialisable dict (module docstring)."""
     reference = _scenario(base, duration, "rbf-adrc")
@@ -174,7 +176,7 @@ def run_benchmarks(
         "process_pool_env_steps_per_s": done / pool_wall,
         "goal_env_steps_per_s": 0.8 * raw["nstep_call"] * workers,
     }
-    out["single"] = {name: single_ratio(name, duration, repeat) for name in SINGLE}
+    out["single"] = {name: single_ratio(name, single_duration, repeat) for name in SINGLE}
     out["vectorised"] = vectorised(base, vector_batch, vector_duration, raw["nstep_call"])
     out["startup"] = startup.measure(base, cold=cold)
     return out
@@ -184,14 +186,16 @@ SINGLE = ("hover", "tilted_deck")
 """Scenarios of the single-run ratio to raw ``mj_step`` (rbf-adrc)."""
 
 
-def single_ratio(name: str, duration: float, repeat: int) -> dict[str, float]:
+def single_ratio(name: str, duration: float | None, repeat: int) -> dict[str, float]:
     """rbf-adrc on ``name``: closed-loop steps/s over raw ``mj_step`` of the same compiled
     model in this process (the goal's measure: constant hover thrust in free flight), and
     over ``mj_step`` replaying the run's own inputs (:mod:`bench.replay`: the same contacts
     and trajectory, MuJoCo alone); ``overhead_us_per_step`` is the run's wall time per
     physics step less the replay's (setup, time tables, controller, kernels, telemetry).
-    Best of ``repeat``, the three measured in turn."""
-    scenario = _scenario(name, duration, "rbf-adrc")
+    Best of ``repeat``, the three measured in turn. ``duration`` None: the scenario's own
+    (``quadsim.run(name)`` as shipped)."""
+    own = load_scenario(name)[0].duration
+    scenario = _scenario(name, own if duration is None else duration, "rbf-adrc")
     steps = scenario.n_control_steps * scenario.physics_steps_per_control
     trajectory = replay.record(scenario)
     raws, loops, replays = [], [], []
@@ -201,6 +205,7 @@ def single_ratio(name: str, duration: float, repeat: int) -> dict[str, float]:
         replays.append(replay.replay_rate(trajectory))
     raw, loop, replayed = max(raws), max(loops), max(replays)
     return {
+        "duration_s": scenario.duration,
         "raw_steps_per_s": raw,
         "steps_per_s": loop,
         "ratio_to_raw": loop / raw,
@@ -322,7 +327,8 @@ def format_table(r: dict[str, Any]) -> str:
     ]
     for name, x in r["single"].items():
         lines.append(
-            f"single run rbf-adrc on {name}: {x['steps_per_s']:,.0f} steps/s = "
+            f"single run rbf-adrc on {name} ({x['duration_s']:g} s): {x['steps_per_s']:,.0f} "
+            "steps/s = "
             f"{x['ratio_to_raw']:.3f} x raw mj_step ({x['raw_steps_per_s']:,.0f}; goal 0.5); "
             f"{x['ratio_to_replay']:.3f} x mj_step replaying the run "
             f"({x['replay_steps_per_s']:,.0f}): loop overhead "
@@ -361,6 +367,11 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--vector-batch", type=int, default=256, help="worlds, vectorised batch")
     p.add_argument("--vector-duration", type=float, default=1.0, help="s, vectorised batch")
     p.add_argument(
+        "--single-duration",
+        type=float,
+        help="s simulated in the single-run rows (default: each scenario's own, as shipped)",
+    )
+    p.add_argument(
         "--no-cold",
         dest="cold",
         action="store_false",
@@ -378,6 +389,7 @@ def main(argv: list[str] | None = None) -> int:
         vector_batch=a.vector_batch,
         vector_duration=a.vector_duration,
         cold=a.cold,
+        single_duration=a.single_duration,
     )
     a.json.parent.mkdir(parents=True, exist_ok=True)
     a.json.write_text(json.dumps(result, indent=2) + "\n", encoding="utf-8")

@@ -20,7 +20,7 @@ images=docs/images
 mkdir -p "$images"
 
 "$quadsim" scenario tilted_deck --rerun --quiet --overwrite --out "$run"
-"$quadsim" render "$run" --still 1.3 --width 960 --height 540 --overwrite \
+"$quadsim" render "$run" --still 2.4 --width 960 --height 540 --overwrite \
     --out "$images/takeoff.png"
 cp "$run/plots/fig7_attitude.png" "$images/attitude.png"
 cp "$run/plots/fig5_trajectory_3d.png" "$images/trajectory_3d.png"
@@ -59,12 +59,10 @@ cp "$landing/sweep_deck.motion.heave.0.amplitude.png" "$images/sweep_landing_hea
 "$quadsim" render "$pivot" --still 1.45 --camera free --azimuth 180 --elevation -6 \
     --distance 1.8 --width 960 --height 540 --overwrite --out "$images/pivot_still.png"
 
-# a fresh folder: a sweep resumes finished cases by scenario, and would keep rows flown by
-# an earlier controller; exit status 1 only says that some case diverged or crashed
-rm -rf "$slope"
+# exit status 1 only says that some case diverged or crashed
 "$quadsim" sweep scenarios/sweeps/slope_takeoff.yaml --workers 2 --quiet --out "$slope" \
     || [ $? -eq 1 ]
 cp "$slope/slope_clean_map.png" "$images/slope_clean_map.png"
 
-"$quadsim" view "$run" --screenshot "$images/rerun_layout.png" --at 1.6 \
+"$quadsim" view "$run" --screenshot "$images/rerun_layout.png" --at 2.4 \
     || echo "make_images: rerun screenshot skipped (no Vulkan driver); kept the old one" >&2

@@ -18,16 +18,21 @@ def main() -> None:
     parser.add_argument("--duration", type=float, default=8.0, help="simulated s")
     parser.add_argument("--tilts", type=float, nargs="+", default=[0.0, 10.0, 20.0], help="deg")
     args = parser.parse_args()
-    print(f"{'roll_deg':>8}  {'status':<8}  {'lift-off s':>10}  {'z RMSE m':>9}  {'y peak m':>9}")
+    print(
+        f"{'roll_deg':>8}  {'status':<8}  {'lift-off s':>10}  {'take-off':<12}  {'z RMSE m':>9}  "
+        f"{'y peak m':>9}"
+    )
     for tilt in args.tilts:
         result = quadsim.run(
             "tilted_deck", overrides=[f"deck.roll_deg={tilt}"], duration=args.duration
         )
         scores = quadsim.evaluate(result)
         liftoff = "none" if result.liftoff_time is None else f"{result.liftoff_time:.3f}"
+        takeoff = scores["takeoff"]  # abort: refused beyond the slope the feet can hold
+        verdict = takeoff["abort"] or ("clean" if takeoff["clean"] else "not clean")
         z, y = scores["channels"]["z"], scores["channels"]["y"]
         print(
-            f"{tilt:8.1f}  {result.status:<8}  {liftoff:>10}  {z['rmse']:9.4f}  "
+            f"{tilt:8.1f}  {result.status:<8}  {liftoff:>10}  {verdict:<12}  {z['rmse']:9.4f}  "
             f"{y['peak_error']:9.4f}"
         )
 

@@ -29,6 +29,8 @@ def test_bench_writes_its_json(tmp_path, capsys):
                 "--vector-duration",
                 "0.05",
                 "--no-cold",
+                "--single-duration",
+                "0.05",
                 "--json",
                 str(path),
             ]
@@ -49,6 +51,7 @@ def test_bench_writes_its_json(tmp_path, capsys):
     assert r["batch"]["worlds"] == 2 and r["batch"]["one_loop_env_steps_per_s"] > 0
     assert set(r["single"]) == {"hover", "tilted_deck"}
     for x in r["single"].values():
+        assert x["duration_s"] == 0.05
         assert math.isclose(x["ratio_to_raw"], x["steps_per_s"] / x["raw_steps_per_s"])
     v = r["vectorised"]
     assert v["worlds"] == 3 and v["statuses"] == ["ok"] and v["env_steps_per_s"] > 0
