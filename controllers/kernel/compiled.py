@@ -25,7 +25,7 @@ from controllers.batch_interface import BatchMeasurement, BatchReference
 from controllers.config import ParameterSet
 from controllers.interface import Measurement, Reference
 from controllers.kernel import cascade
-from controllers.kernel.jit import compile_kernels
+from controllers.kernel.jit import compile_kernels, wait_for_cache
 from controllers.kernel.layout import (
     M_BODY_RATES,
     M_EULER,
@@ -50,6 +50,7 @@ __all__ = [
     "CompiledCascade",
     "CompiledController",
     "build_compiled_controller",
+    "compile_step",
     "ensure_compiled",
     "pack_measurement",
     "pack_reference",
@@ -61,20 +62,43 @@ _STEP_SIGNATURE = (types.float64, _C, _C, _C, _C, _CI, _C, _C)
 _RESET_SIGNATURE = (_C, _C, _C, _C, _CI, _C)
 
 
-_STEP_COMPILE = (
-    "from controllers.kernel import cascade, compiled; "
-    "cascade.step.compile(compiled._STEP_SIGNATURE)"
-)
+_V = types.Array(types.float64, 1, "C")
+_VI = types.Array(types.int64, 1, "C")
+_TORQUES_SIGNATURE = (_V, _V, _VI, _V, _V, _V)
+_LANDING_SIGNATURE = (types.float64, _V, _V, _VI, _V, _V, _V, _V, _V)
+_GROUND_SIGNATURE = (_V, _V, _VI, _V, _V)
+"""One world's rows of the kernel arrays, as ``step`` passes them to its callees."""
+
+_STEP_COMPILE = "from controllers.kernel import compiled; compiled.compile_step()"
 """What a second process runs to compile ``step`` into the cache (``compile_kernels``)."""
+
+
+def compile_step() -> None:
+    """``step`` into the cache, in the second process. The two processes' shares are
+    balanced by one callee: the pivot's attitude channels (``_pivot_torques``, about a
+    fifth of ``step``'s compile time), which the first process compiles meanwhile
+    (:func:`ensure_compiled`). This one compiles the callees ``step`` types before them
+    (the landing and ground phases), waits for them in the cache, then compiles ``step``,
+    loading them (or compiling them after a minute without them)."""
+    from controllers.kernel import pivot
+
+    cascade._landing_phase.compile(_LANDING_SIGNATURE)
+    cascade._ground_phase.compile(_GROUND_SIGNATURE)
+    wait_for_cache(pivot._pivot_torques, _TORQUES_SIGNATURE, timeout=60.0)
+    cascade.step.compile(_STEP_SIGNATURE)
 
 
 def ensure_compiled() -> bool:
     """Load the kernel from its cache or compile it (printing one line to stderr then):
-    ``reset`` here, ``step`` in a second process meanwhile, loaded when it is first needed;
-    True if it was compiled. Called by :class:`CompiledCascade`."""
+    the pivot's attitude channels and ``reset`` here, ``step`` in a second process meanwhile
+    (:func:`compile_step`), loaded when it is first needed; True if it was compiled.
+    Called by :class:`CompiledCascade`."""
+    from controllers.kernel import pivot
+
     return compile_kernels(
         [(cascade.reset, _RESET_SIGNATURE)],
         background=[(cascade.step, types.none(*_STEP_SIGNATURE), _STEP_COMPILE)],
+        shared=[(pivot._pivot_torques, _TORQUES_SIGNATURE)],
     )
 
 

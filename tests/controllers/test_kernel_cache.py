@@ -7,7 +7,13 @@ import subprocess
 import sys
 from pathlib import Path
 
-from controllers.kernel.jit import COMPILE_MESSAGE, cache_root, source_cache
+from controllers.kernel.jit import (
+    COMPILE_MESSAGE,
+    cache_root,
+    cached_jit,
+    source_cache,
+    wait_for_cache,
+)
 
 ROOT = Path(__file__).parents[2]
 
@@ -42,6 +48,22 @@ def test_a_source_cache_folder_changes_with_any_source_and_the_salt(
     assert source_cache(tmp_path, "faults", (a, b), salt="kernel-1") != first
     b.write_text("y = 3\n")
     assert source_cache(tmp_path, "faults", (a, b)) != first
+
+
+def _twice(x: float) -> float:
+    return 2.0 * x
+
+
+def test_wait_for_cache_sees_what_another_dispatcher_compiled(tmp_path: Path) -> None:
+    """Two dispatchers of one function on one cache folder stand for two processes: the
+    wait ends (True) once the other has written the signature, and times out before."""
+    from numba import types
+
+    waiting, compiling = cached_jit(tmp_path, _twice), cached_jit(tmp_path, _twice)
+    args = (types.float64,)
+    assert not wait_for_cache(waiting, args, timeout=0.1)
+    compiling.compile(args)
+    assert wait_for_cache(waiting, args, timeout=10.0)
 
 
 _PROGRAM = """
