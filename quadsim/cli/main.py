@@ -192,6 +192,19 @@ def _liftoff_facts(out_dir: Path, summary: dict) -> tuple[float | None, int]:
         return summary["liftoff_time"], summary["deck_recontacts"]
 
 
+_ABORTS = {
+    "slid": (
+        "aborted on the deck: slid (a pivot foot slid past takeoff.slip_limit; set down "
+        "on its feet)"
+    ),
+    "cannot_level": (
+        "aborted on the deck: cannot_level (a slope steeper than the feet's friction holds "
+        "through the pivot, or not level within takeoff.pivot_timeout; docs/slope_takeoff.md)"
+    ),
+}
+"""The take-off line of a pivot that ended on the deck, by ``takeoff.abort``."""
+
+
 def _takeoff_verdict(out_dir: Path) -> str:
     """The take-off line of the summary, from the run's ``metrics.json``."""
     try:
@@ -199,7 +212,7 @@ def _takeoff_verdict(out_dir: Path) -> str:
     except (OSError, ValueError, KeyError, TypeError):
         return "no take-off metrics in metrics.json"
     if t is None or t["liftoff_time_s"] is None:
-        return "never lifted off"
+        return _ABORTS.get(t["abort"], "never lifted off") if t else "never lifted off"
     if not t["clean"]:
         criteria = textwrap.fill(
             f"(clean: {_clean_criteria(t)})",

@@ -30,3 +30,17 @@ def test_no_plots_writes_the_run_without_figures(tmp_path, capsys):
     assert not (out / "plots").exists()
     outputs = next(x for x in capsys.readouterr().out.splitlines() if x.startswith("outputs"))
     assert outputs.endswith("(telemetry.npz, run.json, metrics.json)")
+
+
+def test_a_take_off_refused_on_the_deck_names_its_abort(tmp_path, capsys):
+    """30 deg is beyond the pivot's friction limit (20.3 deg at the design friction): the
+    summary says the take-off ended on the deck and why, as metrics.json records it."""
+    out = tmp_path / "run"
+    args = ["scenario", "slope_deck", "--duration", "1.5", "--out", str(out), "--quiet"]
+    args += ["--no-plots", "--set", "deck.roll_deg=30"]
+    args += ["--set", "controller.overrides.takeoff.mode=pivot"]
+    assert main(args) == 0
+    takeoff = json.loads((out / "metrics.json").read_text())["takeoff"]
+    assert takeoff["abort"] == "cannot_level" and takeoff["liftoff_time_s"] is None
+    line = next(x for x in capsys.readouterr().out.splitlines() if x.startswith("take-off"))
+    assert line.startswith("take-off   aborted on the deck: cannot_level")
