@@ -308,7 +308,8 @@ def format_table(r: dict[str, Any]) -> str:
         f"{r['machine']['cpus']} cpus, mujoco {r['machine']['mujoco']}",
         f"{'raw mj_step (nstep call)':<34}{raw['nstep_call']:>12,.0f} steps/s",
         f"{'raw mj_step (python loop)':<34}{raw['python_loop']:>12,.0f} steps/s",
-        f"{'closed loop':<22}{'steps/s':>12}{'ratio/raw':>12}{'RTF':>8}   (goal ratio 0.5)",
+        f"{'closed loop':<22}{'steps/s':>12}{'ratio/raw':>12}{'RTF':>8}   (the base's first "
+        f"{c['duration_s']:g} s; the goal's measure: the single-run rows)",
     ]
     for name, v in r["closed_loop"].items():
         lines.append(
