@@ -158,15 +158,16 @@ def _cmd_scenario(args: argparse.Namespace) -> int:
         f"status     {s['status']}" + (f": {s['reason']}" if s["reason"] else ""),
         f"simulated  {s['end_time']:.3f} s, {s['rows']} controller steps",
     ]
+    metrics = _read_metrics(out_dir)
     if scenario.initial.on_deck:
-        lt, recontacts = _liftoff_facts(out_dir, s)
+        lt, recontacts = _liftoff_facts(metrics, s)
         lines.append(
             f"lift-off   {'none' if lt is None else f'{lt:.3f} s'}, deck re-contacts "
             f"{recontacts}" + (" before the landing" if scenario.landing is not None else "")
         )
-        lines.append(f"take-off   {_takeoff_verdict(out_dir)}")
+        lines.append(f"take-off   {_takeoff_verdict(metrics)}")
     if scenario.landing is not None:
-        lines.append(f"landing    {_landing_verdict(out_dir)}")
+        lines.append(f"landing    {_landing_verdict(metrics)}")
     if "final_position_error_m" in s and scenario.landing is None:  # a landing ends on the deck
         ex, ey, ez = s["final_position_error_m"]
         lines.append(
@@ -181,14 +182,23 @@ def _cmd_scenario(args: argparse.Namespace) -> int:
     return 0 if result.status is RunStatus.OK else 1
 
 
-def _liftoff_facts(out_dir: Path, summary: dict) -> tuple[float | None, int]:
+def _read_metrics(out_dir: Path) -> dict:
+    """The run's ``metrics.json``, or ``{}`` when it cannot be read."""
+    try:
+        metrics = json.loads((out_dir / "metrics.json").read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return {}
+    return metrics if isinstance(metrics, dict) else {}
+
+
+def _liftoff_facts(metrics: dict, summary: dict) -> tuple[float | None, int]:
     """The take-off's lift-off time and re-contacts, from ``metrics.json`` (which ends the
     take-off at a landing's start, so a mission's touchdown is not counted), else the run's
     own lift-off detector (its final lift-off)."""
     try:
-        t = json.loads((out_dir / "metrics.json").read_text(encoding="utf-8"))["takeoff"]
+        t = metrics["takeoff"]
         return t["liftoff_time_s"], int(t["recontacts"])
-    except (OSError, ValueError, KeyError, TypeError):
+    except (KeyError, TypeError, ValueError):
         return summary["liftoff_time"], summary["deck_recontacts"]
 
 
@@ -205,12 +215,11 @@ _ABORTS = {
 """The take-off line of a pivot that ended on the deck, by ``takeoff.abort``."""
 
 
-def _takeoff_verdict(out_dir: Path) -> str:
+def _takeoff_verdict(metrics: dict) -> str:
     """The take-off line of the summary, from the run's ``metrics.json``."""
-    try:
-        t = json.loads((out_dir / "metrics.json").read_text(encoding="utf-8"))["takeoff"]
-    except (OSError, ValueError, KeyError, TypeError):
+    if "takeoff" not in metrics:
         return "no take-off metrics in metrics.json"
+    t = metrics["takeoff"]
     if t is None or t["liftoff_time_s"] is None:
         return _ABORTS.get(t["abort"], "never lifted off") if t else "never lifted off"
     if not t["clean"]:
@@ -227,14 +236,13 @@ def _takeoff_verdict(out_dir: Path) -> str:
     )
 
 
-def _landing_verdict(out_dir: Path) -> str:
+def _landing_verdict(metrics: dict) -> str:
     """The landing line of the summary, from the run's ``metrics.json``."""
     from quadsim.analysis import metrics as m
 
-    try:
-        land = json.loads((out_dir / "metrics.json").read_text(encoding="utf-8"))["landing"]
-    except (OSError, ValueError, KeyError, TypeError):
+    if "landing" not in metrics:
         return "no landing metrics in metrics.json"
+    land = metrics["landing"]
     if land is None or not land["touched_down"]:
         return "no touchdown"
     facts = (

@@ -59,7 +59,7 @@ def test_failed_takeoff_verdict_states_the_criteria(tmp_path: Path) -> None:
         "hold_s": 0.5,
     }
     (tmp_path / "metrics.json").write_text(json.dumps({"takeoff": takeoff}))
-    verdict = " ".join(cli._takeoff_verdict(tmp_path).split())  # wrapped to 100 columns
+    verdict = " ".join(cli._takeoff_verdict(cli._read_metrics(tmp_path)).split())  # wrapped
     assert verdict.startswith("not clean: level 2.30 s after lift-off")
     for words in ("slip on the deck < 20 mm", "< 2 deg for 0.5 s within 1.5 s of lift-off"):
         assert words in verdict
