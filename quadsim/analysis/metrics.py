@@ -885,7 +885,7 @@ def _first_held(time: np.ndarray, ok: np.ndarray, k0: int, hold: float) -> float
     if not ends.size:
         return None
     run_end = ends[np.minimum(np.searchsorted(ends, np.arange(n)), ends.size - 1)]
-    held = ok & (time[run_end] - time >= hold - 1e-9)
+    held = ok & (time[run_end] - time >= hold - SAMPLE_EPS_S)
     found = np.flatnonzero(held[k0:])
     return float(time[k0 + found[0]]) if found.size else None
 

@@ -11,6 +11,7 @@ temporary name and moved into place, so a reader never sees half a file.
 
 from __future__ import annotations
 
+import copy
 import os
 from dataclasses import dataclass
 from pathlib import Path
@@ -105,12 +106,7 @@ class Telemetry:
 
     def head(self, rows: int) -> Telemetry:
         """The first ``rows`` rows written (at most :attr:`rows`), sharing these arrays."""
-        view = Telemetry.__new__(Telemetry)
-        view.capacity, view.internal_names, view.columns = (
-            self.capacity,
-            self.internal_names,
-            self.columns,
-        )
+        view = copy.copy(self)
         view.rows = max(0, min(rows, self.rows))
         return view
 
