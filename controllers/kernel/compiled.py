@@ -24,7 +24,7 @@ from numba import types
 from controllers.batch_interface import BatchMeasurement, BatchReference
 from controllers.config import ParameterSet
 from controllers.interface import Measurement, Reference
-from controllers.kernel import cascade
+from controllers.kernel import cascade, pivot
 from controllers.kernel.jit import compile_kernels, wait_for_cache
 from controllers.kernel.layout import (
     M_BODY_RATES,
@@ -80,8 +80,6 @@ def compile_step() -> None:
     (:func:`ensure_compiled`). This one compiles the callees ``step`` types before them
     (the landing and ground phases), waits for them in the cache, then compiles ``step``,
     loading them (or compiling them after a minute without them)."""
-    from controllers.kernel import pivot
-
     cascade._landing_phase.compile(_LANDING_SIGNATURE)
     cascade._ground_phase.compile(_GROUND_SIGNATURE)
     wait_for_cache(pivot._pivot_torques, _TORQUES_SIGNATURE, timeout=60.0)
@@ -93,8 +91,6 @@ def ensure_compiled() -> bool:
     the pivot's attitude channels and ``reset`` here, ``step`` in a second process meanwhile
     (:func:`compile_step`), loaded when it is first needed; True if it was compiled.
     Called by :class:`CompiledCascade`."""
-    from controllers.kernel import pivot
-
     return compile_kernels(
         [(cascade.reset, _RESET_SIGNATURE)],
         background=[(cascade.step, types.none(*_STEP_SIGNATURE), _STEP_COMPILE)],

@@ -80,14 +80,6 @@ COMPILE_MESSAGE = "quadsim: compiling the control kernel (first run only) ..."
 _HERE = Path(__file__).resolve().parent
 
 
-def _source_hash() -> str:
-    digest = hashlib.sha256(numba.__version__.encode())
-    for path in sorted(_HERE.glob("*.py")):
-        digest.update(path.name.encode())
-        digest.update(path.read_bytes())
-    return digest.hexdigest()[:16]
-
-
 def _writable(folder: Path) -> bool:
     try:
         folder.mkdir(parents=True, exist_ok=True)
@@ -122,7 +114,7 @@ def source_cache(package_dir: Path, name: str, sources: Sequence[Path], salt: st
     return cache_root(package_dir, os.environ) / f"{name}-{digest.hexdigest()[:16]}"
 
 
-CACHE_DIR = cache_root(_HERE, os.environ) / f"kernel-{_source_hash()}"
+CACHE_DIR = source_cache(_HERE, "kernel", sorted(_HERE.glob("*.py")), salt=numba.__version__)
 """Where the compiled kernel is cached (module docstring)."""
 
 F = TypeVar("F", bound=Callable[..., Any])
