@@ -15,6 +15,9 @@ and the PID baseline, written with ``numba.njit(cache=True)``:
 
 The scalar objects of ``controllers.reference`` are the slow, readable reference this
 kernel is tested against.
+
+Imports: numpy, numba and the configuration modules of ``controllers`` (parameter sets,
+specs, take-off and landing settings); nothing of ``quadsim`` or MuJoCo.
 """
 
 from controllers.kernel.compiled import (

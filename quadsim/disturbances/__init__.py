@@ -44,6 +44,9 @@ of runs before ``frame:`` existed).
                    (:class:`DrydenTurbulence`)
 ``wind``           a steady wind velocity (:class:`SteadyWind`)
 =================  =======================================================================
+
+Imports: numpy, ``quadsim.config.schema`` (the key metadata), ``quadsim.errors`` and the
+channel order of ``controllers.config``; nothing of MuJoCo or the loop.
 """
 
 from __future__ import annotations
