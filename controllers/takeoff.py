@@ -165,9 +165,13 @@ class TakeoffConfig:
     turns the vehicle, and every newton less leaves the feet more normal force for the
     downhill pull, a gust and the twist (measured: at the friction cap alone, 14.8 N on a
     10 deg slope, the feet slid and yawed on some seeds; docs/slope_takeoff.md)."""
-    pivot_hold: float = 0.9
+    pivot_hold: float = 0.75
     """Largest collective during ``PIVOT``, fraction of the weight: the vehicle stays on
-    its feet until ``SPOOLED``."""
+    its feet until ``SPOOLED``, and they keep a quarter of the weight through the torque
+    loop's collective ripple (+-3 N at the rotor lag) and the ground effect (+5-6 % at
+    rest, ``quadsim.physics.ground_effect``). Binds near level on one corner foot, where
+    ``pivot_margin`` x the moment collective reaches 0.82 W: at 0.9 the foot of a 5 + 5
+    deg deck kept 2 N and chattered on the deck under a gust (docs/slope_takeoff.md)."""
     pivot_mixer: str = "airmode"
     """Mixer during ``PIVOT``: ``airmode`` (torque first) or ``collective_first``."""
     level_tolerance: float = 0.01

@@ -154,7 +154,7 @@ takeoff:
   pivot_collective: 0.0  # fraction of the weight; airmode raises it to what the torque needs
   pivot_friction: 0.75  # friction the pivot designs for (feet: 1): caps the collective
   pivot_margin: 1.5  # collective cap: this x the least whose moment turns the vehicle on its feet (1.25 stalled short of level)
-  pivot_hold: 0.9  # collective cap in PIVOT, fraction of the weight
+  pivot_hold: 0.75  # collective cap in PIVOT, fraction of the weight: the feet keep a quarter (0.9 chattered one corner foot)
   breakout_time: 0.1  # s: the cap rises from zero over this long (a step unloaded the vibrating tilted_deck's feet)
   pivot_mixer: airmode  # torque first during PIVOT (collective_first: the flight mixer)
   level_tolerance: 0.01  # rad: level on the pivot

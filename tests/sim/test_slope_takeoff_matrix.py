@@ -48,15 +48,23 @@ def breakout_limit_deg(mu: float, downhill_gust_n: float, levers=PAIR) -> float:
 
 
 def _run(
-    scenario: str, controller: str, seed: int, roll: float = 0.0, pitch: float = 0.0, gust=0.0
+    scenario: str,
+    controller: str,
+    seed: int,
+    roll: float = 0.0,
+    pitch: float = 0.0,
+    gust=0.0,
+    along_y: bool = False,
 ) -> quadsim.RunResult:
+    """The pivot take-off; ``gust`` N along the slope's uphill direction, or along +y with
+    ``along_y`` (as the slope sweep sets it)."""
     overrides = ["controller.overrides.takeoff.mode=pivot"]
     if scenario == "tilted_deck":  # its lift-off gust, along +y (uphill)
         overrides.append(f"disturbances.0.force=[0.0, {gust}, 0.0]")
     if scenario == "slope_deck":
         ux, uy = -math.tan(math.radians(pitch)), math.tan(math.radians(roll))  # uphill
         size = math.hypot(ux, uy)
-        gx, gy = gust * ux / size, gust * uy / size
+        gx, gy = (0.0, gust) if along_y else (gust * ux / size, gust * uy / size)
         overrides += [
             f"deck.roll_deg={roll}",
             f"deck.pitch_deg={pitch}",
@@ -69,10 +77,8 @@ def _run(
     return result
 
 
-def _takeoff(
-    scenario: str, controller: str, seed: int, roll: float = 0.0, pitch: float = 0.0, gust=0.0
-) -> dict:
-    return quadsim.evaluate(_run(scenario, controller, seed, roll, pitch, gust))["takeoff"]
+def _takeoff(scenario: str, controller: str, seed: int, *args, **kwargs) -> dict:
+    return quadsim.evaluate(_run(scenario, controller, seed, *args, **kwargs))["takeoff"]
 
 
 def test_the_stated_limits_follow_from_the_geometry() -> None:
@@ -101,6 +107,16 @@ def test_pivot_meets_the_goals_within_the_limit(
     controller: str, roll: float, pitch: float, gust: float, seed: int
 ) -> None:
     t = _takeoff("slope_deck", controller, seed, roll, pitch, gust)
+    assert_meets_slope_goal(t)
+
+
+def test_one_corner_foot_stays_loaded_near_level() -> None:
+    """On the diagonal, near level, the moment margin asks 0.82 W of collective; the hold
+    (``pivot_hold``) leaves the one foot a quarter of the weight, so a gust across it
+    (3 N along -y, as the sweep sets it) does not make it chatter on the deck: no
+    re-contact, level within 0.8 s (with a hold of 0.9 W this seed was level only 1.39 s
+    after lift-off; seeds 22 and 143 re-contacted)."""
+    t = _takeoff("slope_deck", "ladrc", 141, 5.0, 5.0, -3.0, along_y=True)
     assert_meets_slope_goal(t)
 
 
