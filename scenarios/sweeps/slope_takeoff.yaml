@@ -4,7 +4,7 @@
 # to the deck (takeoff.mode normal) and with the slope pivot (pivot), for LADRC, AP-ADRC and
 # RBF-ADRC on seeds the tuning did not use (it used 0-19).
 # Run:  quadsim sweep scenarios/sweeps/slope_takeoff.yaml --workers 2
-#       (810 cases of 6 s, about 7.5 CPU-minutes; --shard i/n splits them; remove
+#       (810 cases of 7 s, about 3.5 CPU-minutes; --shard i/n splits them; remove
 #       runs/sweeps/slope_takeoff first after a controller change: finished cases resume)
 # It writes slope_clean_map.png: the rate of runs meeting the slope take-off goal
 # (metric takeoff.slope_goal) over slope x gust, per controller and mode (docs/sweeps.md).
@@ -17,7 +17,7 @@ description: >
   AP-ADRC and RBF-ADRC, seeds 21-23; the clean-rate map of the slope take-off goal.
 base: slope_deck
 overrides:
-  - duration=6.0                  # s: the pivot lifts off at 1.5-2.5 s; hover within 3 s of it
+  - duration=7.0                  # s: lift-off by 2.9 s (20 deg), hover within 3 s of it, held 0.5 s
 controllers: [ladrc, ap-adrc, rbf-adrc]
 seeds: [21, 22, 23]
 grid:

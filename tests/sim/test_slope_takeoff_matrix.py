@@ -16,6 +16,7 @@ import numpy as np
 import pytest
 
 import quadsim
+from quadsim.disturbances import OneMinusCosGust
 from tests.slope_goal import SLIP_MAX_M, assert_meets_slope_goal
 
 DURATION_S = 6.0
@@ -91,6 +92,24 @@ def test_the_stated_limits_follow_from_the_geometry() -> None:
     assert breakout_limit_deg(1.0, 0.0, DIAGONAL) == pytest.approx(18.4, abs=0.05)
     assert breakout_limit_deg(0.75, 0.0, DIAGONAL) == pytest.approx(14.9, abs=0.05)
     assert breakout_limit_deg(1.0, 3.0, DIAGONAL) == pytest.approx(11.2, abs=0.05)
+
+
+def test_a_gust_at_lift_off_tilts_a_station_keeper_past_the_level_goal() -> None:
+    """The doc's gust limit: holding station against a horizontal force ``F`` takes the
+    lean ``atan(F / W)``, above the goal's 2 deg for ``F > W tan 2 deg`` = 0.685 N. The
+    sweep's gust (1 - cos, 3 N, 0.5 s rise, 1 s long) needs it from 0.159 s to 0.841 s
+    after it begins, so after a gust that begins at lift-off even a controller with no lag
+    that holds station is level only 0.841 s after lift-off (goal 0.8 s)."""
+    gust = OneMinusCosGust(start=0.0, end=1.0, length=0.5, force=(0.0, 3.0, 0.0))
+    t = np.arange(0.0, 1.0, 1e-5)
+    lean = np.degrees(np.arctan([gust.wrench(ti)[1] / WEIGHT_N for ti in t]))
+    tilted = t[lean > 2.0]
+    assert WEIGHT_N * math.tan(math.radians(2.0)) == pytest.approx(0.685, abs=5e-4)
+    assert tilted[0] == pytest.approx(0.159, abs=5e-4)
+    assert tilted[-1] == pytest.approx(0.841, abs=5e-4)
+    # closed form: (1 - cos 2 pi t) 3 / 2 = W tan 2 deg
+    edge = math.acos(1.0 - 2.0 * WEIGHT_N * math.tan(math.radians(2.0)) / 3.0) / (2 * math.pi)
+    assert tilted[-1] == pytest.approx(1.0 - edge, abs=2e-5)
 
 
 @pytest.mark.parametrize(
