@@ -4,8 +4,9 @@
 calls, :func:`kernel_jit_internal` of those only compiled code calls (``error_model="numpy"``:
 a float division by zero gives inf/nan as in numpy instead of raising, so a world whose
 measurements went non-finite cannot stop the batch; no ``fastmath``: IEEE arithmetic, as
-the scalar reference). :func:`cached_jit` is both for any cache folder (the physics kernels
-and the compiled loop use it too).
+the scalar reference). :func:`cached_jit` is both for any cache folder (the compiled
+loop uses it), and :class:`JitFamily` the three decorators of one (the physics and the
+fault kernels use it).
 
 **Compile time.** The first compile is what a first run waits for, so the dispatchers
 (:class:`KernelDispatcher`) avoid work numba does by default and nothing here needs:
@@ -62,6 +63,7 @@ from numba.core.registry import CPUDispatcher
 __all__ = [
     "CACHE_DIR",
     "COMPILE_MESSAGE",
+    "JitFamily",
     "KernelDispatcher",
     "cache_root",
     "cached_jit",
@@ -194,19 +196,35 @@ def cached_jit(
     return dispatcher
 
 
-def kernel_jit(func: F) -> F:
-    """:func:`cached_jit` into :data:`CACHE_DIR` with ``error_model="numpy"``."""
-    return cached_jit(CACHE_DIR, func, error_model="numpy")
+class JitFamily:
+    """The three decorators of compiled code cached in one folder, ``cache_dir``, with the
+    numba ``options`` (:func:`cached_jit`): :meth:`jit` for a function Python calls,
+    :meth:`internal` for one only compiled code calls, :meth:`inline` for a small helper."""
+
+    def __init__(self, cache_dir: Path, **options: Any) -> None:
+        self.cache_dir = cache_dir
+        self.options = options
+
+    def jit(self, func: F) -> F:
+        """:func:`cached_jit` of ``func`` into the family's folder."""
+        return cached_jit(self.cache_dir, func, **self.options)
+
+    def internal(self, func: F) -> F:
+        """:meth:`jit` for a function only compiled code calls (no CPython wrapper)."""
+        return cached_jit(self.cache_dir, func, python=False, **self.options)
+
+    def inline(self, func: F) -> F:
+        """:meth:`jit` for a small helper, inlined into its compiled callers."""
+        return cached_jit(self.cache_dir, func, inline=True, **self.options)
 
 
-def kernel_jit_internal(func: F) -> F:
-    """:func:`kernel_jit` for a function only compiled code calls (no CPython wrapper)."""
-    return cached_jit(CACHE_DIR, func, python=False, error_model="numpy")
-
-
-def kernel_inline(func: F) -> F:
-    """:func:`kernel_jit` for a small helper, inlined into its compiled callers."""
-    return cached_jit(CACHE_DIR, func, inline=True, error_model="numpy")
+_KERNEL = JitFamily(CACHE_DIR, error_model="numpy")
+kernel_jit = _KERNEL.jit
+""":func:`cached_jit` into :data:`CACHE_DIR` with ``error_model="numpy"``."""
+kernel_jit_internal = _KERNEL.internal
+""":func:`kernel_jit` for a function only compiled code calls (no CPython wrapper)."""
+kernel_inline = _KERNEL.inline
+""":func:`kernel_jit` for a small helper, inlined into its compiled callers."""
 
 
 class _FirstCompile(event.Listener):

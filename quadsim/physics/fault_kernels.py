@@ -25,13 +25,11 @@ nothing here calls into another file.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
-from controllers.kernel.jit import cached_jit, source_cache
+from controllers.kernel.jit import JitFamily, source_cache
 
 __all__ = [
     "BIAS",
@@ -48,14 +46,9 @@ _HERE = Path(__file__).resolve()
 _CACHE = source_cache(_HERE.parent, "faults", (_HERE,))
 
 
-def _jit(func: Callable[..., Any]) -> Callable[..., Any]:
-    """``numba.njit(cache=True)`` into :data:`_CACHE` (``controllers.kernel.jit.cached_jit``)."""
-    return cached_jit(_CACHE, func)
-
-
-def _jit_inline(func: Callable[..., Any]) -> Callable[..., Any]:
-    """:func:`_jit` for a small helper, inlined into its compiled callers."""
-    return cached_jit(_CACHE, func, inline=True)
+_JIT = JitFamily(_CACHE)
+"""The decorators of this module's compiled code, cached in :data:`_CACHE`."""
+_jit, _jit_inline = _JIT.jit, _JIT.inline
 
 
 LOSS, STUCK, DROPOUT, BIAS = 1, 2, 3, 4

@@ -24,19 +24,17 @@ The fused kernels call the small ones, and two array kernels of their own module
 accelerations) and :func:`quadsim.physics.aerodynamics.aerodynamic_force_into` (the wind's
 force). numba keys a cached function on its own source file only (a caller would keep a
 stale compiled copy of an edited callee in another file), so every function here is cached
-in a folder named by a hash of all of :data:`SOURCES` (:func:`_jit`).
+in a folder named by a hash of all of :data:`SOURCES` (:data:`_JIT`).
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
-from controllers.kernel.jit import cached_jit, source_cache
+from controllers.kernel.jit import JitFamily, source_cache
 from quadsim.physics import aerodynamics, channel_wrench, rotation_kernels
 from quadsim.physics.aerodynamics import aerodynamic_force_into
 from quadsim.physics.channel_wrench import FRAME_BODY, channel_wrench_into
@@ -70,20 +68,9 @@ SOURCES = (
 _CACHE = source_cache(Path(__file__).resolve().parent, "kernels", SOURCES)
 
 
-def _jit(func: Callable[..., Any]) -> Callable[..., Any]:
-    """``numba.njit(cache=True)`` with its cache in the folder keyed by :data:`SOURCES`
-    (``controllers.kernel.jit.cached_jit``)."""
-    return cached_jit(_CACHE, func)
-
-
-def _jit_internal(func: Callable[..., Any]) -> Callable[..., Any]:
-    """:func:`_jit` for a function only compiled code calls (no CPython wrapper)."""
-    return cached_jit(_CACHE, func, python=False)
-
-
-def _jit_inline(func: Callable[..., Any]) -> Callable[..., Any]:
-    """:func:`_jit` for a small helper, inlined into its compiled callers."""
-    return cached_jit(_CACHE, func, inline=True)
+_JIT = JitFamily(_CACHE)
+"""The decorators of this module's compiled code, cached in :data:`_CACHE`."""
+_jit, _jit_internal, _jit_inline = _JIT.jit, _JIT.internal, _JIT.inline
 
 
 BELOW_FLOOR = -0.1
