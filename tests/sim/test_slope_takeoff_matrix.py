@@ -17,9 +17,17 @@ import pytest
 
 import quadsim
 from quadsim.disturbances import OneMinusCosGust
-from tests.slope_goal import SLIP_MAX_M, assert_meets_slope_goal
+from tests.slope_goal import (
+    DRIFT_MAX_M,
+    HOVER_WITHIN_S,
+    LEVEL_WITHIN_S,
+    SLIP_MAX_M,
+    assert_meets_slope_goal,
+)
 
 DURATION_S = 6.0
+GUST_LENGTH_S = 1.0
+"""s, the slope_deck gust (1 - cos, 0.5 s rise)."""
 WEIGHT_N = 2.0 * 9.81
 ARM_M, SPAN_M, HEIGHT_M = 0.35, 0.15, 0.14
 """Rotor arm, foot span (body x, y) and COM height above the contact points, m."""
@@ -56,10 +64,17 @@ def _run(
     pitch: float = 0.0,
     gust=0.0,
     along_y: bool = False,
+    gust_start: float | None = None,
 ) -> quadsim.RunResult:
     """The pivot take-off; ``gust`` N along the slope's uphill direction, or along +y with
-    ``along_y`` (as the slope sweep sets it)."""
+    ``along_y`` (as the slope sweep sets it); the scenario's 1 s gust moved to begin at
+    ``gust_start`` s."""
     overrides = ["controller.overrides.takeoff.mode=pivot"]
+    if gust_start is not None:
+        overrides += [
+            f"disturbances.0.start={gust_start}",
+            f"disturbances.0.end={gust_start + GUST_LENGTH_S}",
+        ]
     if scenario == "tilted_deck":  # its lift-off gust, along +y (uphill)
         overrides.append(f"disturbances.0.force=[0.0, {gust}, 0.0]")
     if scenario == "slope_deck":
@@ -110,6 +125,27 @@ def test_a_gust_at_lift_off_tilts_a_station_keeper_past_the_level_goal() -> None
     # closed form: (1 - cos 2 pi t) 3 / 2 = W tan 2 deg
     edge = math.acos(1.0 - 2.0 * WEIGHT_N * math.tan(math.radians(2.0)) / 3.0) / (2 * math.pi)
     assert tilted[-1] == pytest.approx(1.0 - edge, abs=2e-5)
+
+
+def test_a_one_newton_gust_at_lift_off_leaves_the_goal_met() -> None:
+    """The doc's gust limit from below: 15 deg of roll, 1 N downhill beginning at the
+    lift-off (2.1 s): every goal holds."""
+    t = _takeoff("slope_deck", "rbf-adrc", 145, 15.0, 0.0, -1.0, along_y=True, gust_start=2.1)
+    assert_meets_slope_goal(t)
+
+
+def test_a_three_newton_gust_at_lift_off_misses_only_the_level_goal() -> None:
+    """From above: against 3 N beginning at the lift-off the vehicle holds station (no
+    re-contact, drift and hover within the goal) and is level no sooner than a controller
+    without lag could be (0.841 s after the gust began, from the test above)."""
+    start = 2.1
+    t = _takeoff("slope_deck", "rbf-adrc", 146, 15.0, 0.0, 3.0, along_y=True, gust_start=start)
+    assert t["abort"] is None and t["recontacts"] == 0
+    assert t["foot_slip_m"] <= SLIP_MAX_M
+    assert t["drift_m"] <= DRIFT_MAX_M
+    assert t["time_to_hover_s"] <= HOVER_WITHIN_S
+    earliest = start + 0.841 - t["liftoff_time_s"]
+    assert LEVEL_WITHIN_S < earliest <= t["time_to_level_s"]
 
 
 @pytest.mark.parametrize(
