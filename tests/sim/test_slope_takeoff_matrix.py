@@ -114,7 +114,8 @@ def test_a_gust_at_lift_off_tilts_a_station_keeper_past_the_level_goal() -> None
     lean ``atan(F / W)``, above the goal's 2 deg for ``F > W tan 2 deg`` = 0.685 N. The
     sweep's gust (1 - cos, 3 N, 0.5 s rise, 1 s long) needs it from 0.159 s to 0.841 s
     after it begins, so after a gust that begins at lift-off even a controller with no lag
-    that holds station is level only 0.841 s after lift-off (goal 0.8 s)."""
+    that holds station exactly is level only 0.841 s after lift-off (goal 0.8 s); the
+    gust's impulse after 0.8 s is 0.073 N s."""
     gust = OneMinusCosGust(start=0.0, end=1.0, length=0.5, force=(0.0, 3.0, 0.0))
     t = np.arange(0.0, 1.0, 1e-5)
     lean = np.degrees(np.arctan([gust.wrench(ti)[1] / WEIGHT_N for ti in t]))
@@ -125,6 +126,9 @@ def test_a_gust_at_lift_off_tilts_a_station_keeper_past_the_level_goal() -> None
     # closed form: (1 - cos 2 pi t) 3 / 2 = W tan 2 deg
     edge = math.acos(1.0 - 2.0 * WEIGHT_N * math.tan(math.radians(2.0)) / 3.0) / (2 * math.pi)
     assert tilted[-1] == pytest.approx(1.0 - edge, abs=2e-5)
+    tail = t >= 0.8
+    force = np.array([gust.wrench(ti)[1] for ti in t[tail]])
+    assert np.trapezoid(force, t[tail]) == pytest.approx(0.073, abs=5e-4)
 
 
 def test_a_one_newton_gust_at_lift_off_leaves_the_goal_met() -> None:
