@@ -199,6 +199,11 @@ P_NETWORKS = P_CHANNELS + 6 * PC_SIZE
     _S_PIVOT_FEET_4,
     S_PIVOT_DURATION,  # s, ramp length
     S_PIVOT_SLOPE,  # rad, resting tilt
+    S_PIVOT_NORMAL,  # (2,) body-plane direction the pivot tips towards (pivot_normal)
+    _S_PIVOT_NORMAL_2,
+    S_PIVOT_PAIR,  # 1.0 when the pivot feet are a pair
+    S_PIVOT_LEVERS,  # (2,) (a, L) of pivot_levers, m
+    _S_PIVOT_LEVERS_2,
     S_RAMP,  # (4,) ramp start roll, pitch and end roll, pitch, rad
     _S_RAMP_2,
     _S_RAMP_3,
@@ -212,7 +217,7 @@ P_NETWORKS = P_CHANNELS + 6 * PC_SIZE
     S_DECK_ACCEL,  # m/s^2, filtered deck vertical acceleration
     S_TOUCHDOWN_THRUST,  # N, collective demand at touchdown
     S_CHANNELS,
-) = range(49)
+) = range(54)
 (
     SC_V1,
     SC_V2,

@@ -60,6 +60,9 @@ from controllers.kernel.layout import (
     S_PITCH_TARGET,
     S_PIVOT_DURATION,
     S_PIVOT_FEET,
+    S_PIVOT_LEVERS,
+    S_PIVOT_NORMAL,
+    S_PIVOT_PAIR,
     S_PIVOT_SLOPE,
     S_PIVOT_TIME,
     S_POSE,
@@ -120,22 +123,8 @@ def filter_pose(p: np.ndarray, s: np.ndarray, m: np.ndarray) -> None:
 @kernel_jit_internal
 def _tipping(s: np.ndarray) -> tuple:
     """The direction the pivot tips towards (:func:`pivot_normal`) and whether the
-    vehicle pivots on a foot pair."""
-    mask = s[S_PIVOT_FEET : S_PIVOT_FEET + 4]
-    nx, ny = pivot_normal(s[S_REST + 3], s[S_REST + 4], mask)
-    feet = 0.0
-    for k in range(4):
-        feet += mask[k]
-    return nx, ny, feet == 2.0
-
-
-@kernel_jit_internal
-def _levers(p: np.ndarray, s: np.ndarray) -> tuple:
-    """(a, L) of :func:`pivot_levers` for the resting pose and pivot feet in ``s``."""
-    nx, ny, _ = _tipping(s)
-    return pivot_levers(
-        nx, ny, s[S_PIVOT_FEET : S_PIVOT_FEET + 4], p[P_FOOT], p[P_ALLOCATION : P_ALLOCATION + 16]
-    )
+    vehicle pivots on a foot pair, as :func:`begin_pivot` recorded them."""
+    return s[S_PIVOT_NORMAL], s[S_PIVOT_NORMAL + 1], s[S_PIVOT_PAIR] != 0.0
 
 
 @kernel_jit_internal
@@ -148,8 +137,13 @@ def begin_pivot(p: np.ndarray, s: np.ndarray, m: np.ndarray) -> None:
     slope = slope_angle(roll, pitch)
     for i in range(6):
         s[S_REST + i] = s[S_POSE + i]
-    pivot_feet(
-        roll, pitch, p[P_FOOT], p[P_FOOT + 1], p[P_PAIR_TILT], s[S_PIVOT_FEET : S_PIVOT_FEET + 4]
+    mask = s[S_PIVOT_FEET : S_PIVOT_FEET + 4]
+    pivot_feet(roll, pitch, p[P_FOOT], p[P_FOOT + 1], p[P_PAIR_TILT], mask)
+    nx, ny = pivot_normal(roll, pitch, mask)
+    s[S_PIVOT_NORMAL], s[S_PIVOT_NORMAL + 1] = nx, ny
+    s[S_PIVOT_PAIR] = 1.0 if mask.sum() == 2.0 else 0.0
+    s[S_PIVOT_LEVERS], s[S_PIVOT_LEVERS + 1] = pivot_levers(
+        nx, ny, mask, p[P_FOOT], p[P_ALLOCATION : P_ALLOCATION + 16]
     )
     s[S_PIVOT_DURATION] = pivot_duration(slope, p[P_PIVOT_RATE], p[P_PIVOT_MIN_TIME])
     s[S_PIVOT_SLOPE] = slope
@@ -159,7 +153,7 @@ def begin_pivot(p: np.ndarray, s: np.ndarray, m: np.ndarray) -> None:
     s[S_SLIP] = 0.0
     weight = p[P_WEIGHT]
     breakout = pivot_moment_collective(
-        slope, 0.0, weight, *_levers(p, s), p[P_FOOT + 1] + p[P_FOOT + 2]
+        slope, 0.0, weight, s[S_PIVOT_LEVERS], s[S_PIVOT_LEVERS + 1], p[P_FOOT + 1] + p[P_FOOT + 2]
     )
     held = pivot_collective_cap(slope, 0.0, weight, p[P_PIVOT_FRICTION], p[P_PIVOT_HOLD])
     if slope <= p[P_MAX_SLOPE] and breakout <= held:  # else the feet could not hold it
@@ -227,7 +221,12 @@ def pivot_update(
         s[S_PIVOT_SLOPE], rotation, weight, p[P_PIVOT_FRICTION], p[P_PIVOT_HOLD]
     )
     moment = pivot_moment_collective(
-        s[S_PIVOT_SLOPE], rotation, weight, *_levers(p, s), p[P_FOOT + 1] + p[P_FOOT + 2]
+        s[S_PIVOT_SLOPE],
+        rotation,
+        weight,
+        s[S_PIVOT_LEVERS],
+        s[S_PIVOT_LEVERS + 1],
+        p[P_FOOT + 1] + p[P_FOOT + 2],
     )
     cap = min(cap, p[P_PIVOT_MARGIN] * moment)
     if pivoting:
