@@ -178,7 +178,12 @@ def cached_jit(
 ) -> F:
     """``numba.njit(cache=True, **options)`` of ``func`` with its cache in ``cache_dir``, on a
     :class:`KernelDispatcher`; ``python=False``: callable from compiled code only;
-    ``inline``: inlined into every compiled caller (Python calls compile it as usual)."""
+    ``inline``: inlined into every compiled caller (Python calls compile it as usual).
+
+    With ``NUMBA_DISABLE_JIT=1`` in the environment it returns ``func`` itself: the whole
+    kernel then runs as Python (a debugger, coverage), as ``numba.njit`` does."""
+    if numba_config.DISABLE_JIT:
+        return func
     targetoptions = {"nopython": True, "boundscheck": None, "no_cfunc_wrapper": True}
     targetoptions.update(options)
     if not python:
@@ -270,6 +275,8 @@ def wait_for_cache(dispatcher: Any, args: tuple, timeout: float) -> bool:
     """Wait until the cache of ``dispatcher`` holds ``args`` (another process compiles it),
     at most ``timeout`` s; True if it does (or cannot be read: then whoever needs it next
     compiles it, as without the wait)."""
+    if numba_config.DISABLE_JIT:
+        return True
     end = time.monotonic() + timeout
     while not _cached(dispatcher, args):
         if time.monotonic() > end:
@@ -293,7 +300,10 @@ def compile_kernels(
     ``entries`` are compiled here, and this process loads it when it is first needed
     (module docstring); else it is loaded now, as ``entries``. ``shared``: callees of a
     background entry that this process compiles into the cache first, when it starts that
-    second process, for the second process to load (:func:`wait_for_cache`)."""
+    second process, for the second process to load (:func:`wait_for_cache`). With
+    ``NUMBA_DISABLE_JIT=1`` there is nothing to compile: it returns False."""
+    if numba_config.DISABLE_JIT:
+        return False
     listener = _FirstCompile()
     with event.install_listener("numba:compile", listener):
         for dispatcher, signature, command in background:

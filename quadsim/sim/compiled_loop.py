@@ -31,6 +31,7 @@ import mujoco
 import numpy as np
 from llvmlite import ir
 from numba import types
+from numba.core import config as numba_config
 from numba.extending import intrinsic
 
 from controllers.kernel import cascade
@@ -59,7 +60,7 @@ def mj_step_address() -> int | None:
 
 
 @intrinsic
-def mj_step_at(typingctx, function, model, data):
+def _mj_step_compiled(typingctx, function, model, data):
     """``mj_step(model, data)`` through the function address ``function`` (ints), for
     compiled code (:func:`mj_step_address`; ``MjModel._address``, ``MjData._address``)."""
 
@@ -71,6 +72,15 @@ def mj_step_at(typingctx, function, model, data):
         return context.get_dummy_value()
 
     return types.void(types.int64, types.int64, types.int64), codegen
+
+
+def _mj_step_python(function: int, model: int, data: int) -> None:
+    """The same call from Python, through ctypes (``NUMBA_DISABLE_JIT=1``)."""
+    ctypes.CFUNCTYPE(None, ctypes.c_void_p, ctypes.c_void_p)(function)(model, data)
+
+
+mj_step_at = _mj_step_python if numba_config.DISABLE_JIT else _mj_step_compiled
+"""``mj_step`` at an address: an intrinsic for compiled code, ctypes when run as Python."""
 
 
 def _compiled(func):
