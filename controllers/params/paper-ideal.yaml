@@ -2,23 +2,15 @@
 # attitude loop: the configuration in which the paper's position gains fly the paper's
 # cases 1 and 2 as a real cascade (ideal actuators, MuJoCo, 1 kHz).
 #
-# Why a third set (measured, quadsim reproduce / docs/reproduction.md): with Table 2's
-# attitude gains (sqrt(Kp) = 24-30 rad/s, omega_o = 50 rad/s) the attitude loop is SLOWER
-# than the position loop it serves (reading B x: poles at -12.9 and -62 rad/s), so the
-# cascade diverges in x and y on case 1 with either reading, with the attitude TD on
-# (h0 = 0.2 s or 0.001 s) or off, and with the position TD on or off. The paper's
-# Simulink model evidently treated the attitude loop as much faster than the position
-# loop (or the channels separately). Scanning the attitude bandwidth wc (Kp = wc^2,
-# Kd = 2 wc, omega_o = 5 wc, TD off) on case 1 with classic LADRC, position TD off: wc = 60 rad/s
-# diverges for reading A and flies reading B to 2.4 mm; wc = 120 rad/s flies reading B to
-# < 0.1 mm, reading A still diverges (it needs wc = 240 rad/s and then rings: zeta = 0.12).
-# We therefore keep Table 2 reading B for x, y, z unchanged and set roll, pitch, yaw to
-# wc = 120 rad/s (twice the position loop's fast pole, -62 rad/s), omega_o = 600 rad/s
-# (omega_o dt = 0.6, the ZOH observer is exact for any omega_o dt). Case 3 (the attitude
-# channels themselves) uses paper-b.yaml's Table 2 attitude gains instead, under a slow
-# position hold (scenarios/case3_attitude.yaml). Position TD off: the scenario references are
-# smooth and the channels take their exact velocity and acceleration as feed-forward (as
-# tuned.yaml); with the TD on (r = 5, h0 = 0.2 s) v1 lags case 1 by 0.10 m (measured).
+# Why a third set (docs/reproduction.md): with Table 2's attitude gains the attitude loop is
+# slower than the position loop it serves (reading B x: poles at -12.9 and -62 rad/s), and
+# the cascade diverges on case 1 with either reading, TDs on or off. A scan of the attitude
+# bandwidth on case 1 (classic LADRC, Kp = wc^2, Kd = 2 wc, omega_o = 5 wc) flies reading B
+# to < 0.1 mm at wc = 120 rad/s, twice the position loop's fast pole, while reading A needs
+# 240 rad/s and then rings (zeta = 0.12). So x, y, z keep Table 2 reading B; roll, pitch,
+# yaw get wc = 120 rad/s, omega_o = 600 rad/s (omega_o dt = 0.6: the ZOH observer is exact
+# for any omega_o dt). Position TD off: the references are smooth and the channels take
+# their exact velocity and acceleration as feed-forward (with the TD, v1 lags case 1 by 0.1 m).
 #
 # Units: position channels y in m, u in m/s^2; attitude channels y in rad, u in rad/s^2.
 name: paper-ideal

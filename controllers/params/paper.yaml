@@ -7,15 +7,11 @@
 # observer lag costs phase margin. With dt = 1 ms, omega_o dt = 0.05: both discrete LESO
 # forms are accurate there (the Euler form is stable up to omega_o dt = 2).
 #
-# MEASURED (quadsim reproduce, docs/reproduction.md): flown as a full cascade this set
-# DIVERGES in x and y on case 1 (Eq. 36) with ideal actuators, and so does every variant
-# we tried of the paper's own numbers: attitude TD off, attitude TD h0 = 0.001 s, position
-# TD off, all TDs h0 = 0.001 s (rbf-adrc, 10 s, 1 kHz). The reason is structural, not the
-# TD: Table 2's attitude loop (sqrt(Kp) = 24-30 rad/s, omega_o = 50 rad/s) is slower than
-# the position loop it serves (Kp = 730-850). The paper's position gains fly cases 1 and 2
-# only with a much faster attitude loop: controllers/params/paper-ideal.yaml. This set is
-# kept unchanged for the attitude channels themselves (case 3, under a slow position hold
-# given as controller.overrides in scenarios/case3_attitude.yaml).
+# As a full cascade this set diverges in x and y on case 1 (Eq. 36), with or without its
+# TDs (docs/reproduction.md): Table 2's attitude loop (sqrt(Kp) = 24-30 rad/s, omega_o =
+# 50 rad/s) is slower than the position loop it serves (Kp = 730-850). Cases 1 and 2 fly
+# with paper-ideal.yaml; this set flies the attitude channels themselves (case 3, under the
+# slow position hold of scenarios/case3_attitude.yaml).
 #
 # Units: position channels y in m, u in m/s^2; attitude channels y in rad, u in rad/s^2.
 # Channel names: roll = phi (Table 2 row "φ"), pitch = theta ("θ"), yaw = psi ("ψ").

@@ -1,36 +1,18 @@
-# Gains that fly Table 1's vehicle with REALISTIC actuators: per-rotor thrust 0 .. 9.8 N
-# (thrust-to-weight 2), so at hover (4.9 N each) the authority is about
-#   roll/pitch ("x" layout, arm j / sqrt(2) = 0.247 m): 4.85 N m / 0.8 kg m^2 = 6.1 rad/s^2
-#   yaw (ro = 0.01 m): 0.196 N m / 0.8 kg m^2 = 0.245 rad/s^2   (tiny)
-#   vertical: 0 .. +9.8 m/s^2 beyond gravity.
-# Designed with the bandwidth rule (controllers.tuning: Kp = wc^2, Kd = 2 wc, b0 = 1 since
-# the cascade maps u to force / torque with the nominal m and p):
-#   position z wc = 2 rad/s, wo = 10 rad/s (5 wc);
-#   position x/y wc = 1.8 rad/s, wo = 18 rad/s (10 wc): slow enough that the attitude loop
-#     (wc = 10.5, but only ~6 rad/s^2 of authority) never lets a saturated horizontal loop
-#     limit-cycle (wc = 3 did, after a crosswind gust at lift-off: tilted_deck), with an
-#     observer fast enough that the gust estimate decays soon after offshore_deck's gust
-#     (the x/y observers start from zero at take-over, inside the gust; wc 2 / wo 10
-#     levelled 1.51-1.61 s after lift-off on 5 of 10 seeds, limit 1.5 s);
-#   roll/pitch wc = 10.5 rad/s, wo = 63 rad/s (6 wc).
-#   Deck take-offs (tests/repro/test_repro_deck_takeoffs.py, spool_threshold 0.005 m below)
-#   pin x/y wo and roll/pitch wc between two failures, measured on seeds 0-9: offshore_deck
-#   seed 4 levels late (the y observer lags the gust) at wc 10 / wo 14 (1.54 s); tilted_deck's
-#   y recovery over-brakes (roll > 2 deg near 2.9 s) at wc 11 / wo 15 (2 seeds), wc 12 /
-#   wo 12 (all 10, spool_threshold 0.01) and, on seeds 10-19, wc 10.5 / wo 16 (3 seeds).
-#   Those were with one take-over offset decay at 1.5 rad/s. With the two-stage return of
-#   the takeoff section below (hold at 1.3 rad/s, return at 2.5) the slower hold brakes
-#   tilted_deck's drift without over-braking, and wo is raised to 18 for offshore_deck's
-#   gust: measured on seeds 0-19, wo 15 / 17 / 18 levels offshore seed 4 at 1.507 (hold
-#   1.2) / 1.469 / 1.454 s; tilted_deck over-brakes again at wo 19 (1 seed, 1.80 s) and
-#   wo 20 (4 seeds). Worst level times with this set, seeds 0-19: offshore 1.454 s,
-#   tilted 1.261 s, tilted with 2 mm / 0.1 deg sensor noise (seeds 0-2) 1.234 s (limit 1.5 s);
-#   yaw wc = 1 rad/s, wo = 8 rad/s: the yaw authority allows no more.
-# TD (Eq. 13) on yaw only. On position the TD is off and the channels take the reference's
-# exact velocity and acceleration as feed-forward (quadsim.config.reference pieces are smooth;
-# a TD lags a moving reference and then overshoots it: 10 cm on the 2 m take-off, measured).
-# Turn it on (td: true) for step references. On roll and pitch the TD is off (targets from
-# the position loop are already smooth and a TD in the inner loop would only add lag). dt = 1 ms: wo dt <= 0.063, accurate for both LESO forms.
+# Gains for Table 1's vehicle with realistic actuators: per-rotor thrust 0 .. 9.8 N
+# (thrust-to-weight 2). At hover the authority is about 6.1 rad/s^2 in roll/pitch
+# (4.85 N m / 0.8 kg m^2), 0.245 rad/s^2 in yaw (ro = 0.01 m) and 0 .. +9.8 m/s^2 vertically.
+# Bandwidth rule (controllers.tuning; Kp = wc^2, Kd = 2 wc, b0 = 1 because the cascade maps u
+# to force and torque with the nominal m and p), wc / wo in rad/s:
+#   z 2 / 10; x, y 1.8 / 18: slow enough that a saturated horizontal loop cannot limit-cycle
+#   against the ~6 rad/s^2 attitude authority, with an observer fast enough to shed a gust
+#   estimate soon after lift-off; roll, pitch 10.5 / 63; yaw 1 / 8 (all its authority allows).
+#   x/y wo and roll/pitch wc sit between two measured failures of the deck take-offs
+#   (tests/repro/test_repro_deck_takeoffs.py): a lagging gust estimate on offshore_deck below,
+#   an over-braked drift recovery on tilted_deck above.
+# TD (Eq. 13) on yaw only: position channels take the reference's exact velocity and
+# acceleration as feed-forward (a TD lags a moving reference and overshoots it; turn it on for
+# step references), and the inner loop's targets are already smooth.
+# dt = 1 ms: wo dt <= 0.063, accurate for both LESO forms.
 #
 # Units: position channels y in m, u in m/s^2; attitude channels y in rad, u in rad/s^2.
 name: tuned
@@ -137,10 +119,8 @@ network:
 # attitude blends from the deck's to level, before the full cascade takes over.
 takeoff:
   clearance: 0.05  # m: least that keeps the uphill feet clear leveling 15 deg (controllers.takeoff)
-  spool_threshold: 0.005  # m: spool up sooner; at 0.01 offshore_deck seed 4 re-contacted (the
-  # deck's jitter dipped away under the half-spooled rotors), at 0.0075 seed 18 did
-  hold_bandwidth: 1.3  # rad/s: take-over offset decay until hold_time (controllers.takeoff);
-  # 1.5 levelled tilted_deck with sensor noise on 1 of 3 seeds, 1.2 left offshore seed 4 late
+  spool_threshold: 0.005  # m: early, so the half-spooled rotors never meet the deck's jitter
+  hold_bandwidth: 1.3  # rad/s: take-over offset decay until hold_time (brakes the drift, levels in time)
   hold_time: 1.6  # s after take-over (~1.8 s after lift-off): past the level window
   return_bandwidth: 2.5  # rad/s from hold_time on: hover 2.55-2.70 s after lift-off, tilted_deck
   # Slope take-off (docs/slope_takeoff.md; controllers.takeoff, "Slope pivot"). normal: lift
