@@ -64,81 +64,10 @@ P. Ioannou, P. Kokotovic, "Adaptive systems with reduced models", Springer, 1983
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
-__all__ = ["AdaptiveGainConfig", "AdaptiveGains", "check_adaptation"]
+from controllers.settings import AdaptiveGainConfig, check_adaptation
 
-
-@dataclass(frozen=True)
-class AdaptiveGainConfig:
-    """Rates, leakage and bounds of the AP-ADRC gain adaptation (module docstring).
-
-    The initial values Kp0, Kd0 are the channel's designed kp, kd.
-    """
-
-    gamma_p: float
-    """1/s, learning rate of Kp (the forcing raises Kp by at most gamma_p Kp0 per second)."""
-    gamma_d: float
-    """1/s, learning rate of Kd, >= 0."""
-    sigma_p: float
-    """1/s, leakage of Kp towards Kp0, >= 0 (sigma_p dt < 1)."""
-    sigma_d: float
-    """1/s, leakage of Kd towards Kd0, >= 0 (sigma_d dt < 1)."""
-    kp_min: float
-    """1/s^2, lower projection bound of Kp, > 0, <= Kp0."""
-    kp_max: float
-    """1/s^2, upper projection bound of Kp, >= Kp0."""
-    kd_min: float
-    """1/s, lower projection bound of Kd, >= 0, <= Kd0."""
-    kd_max: float
-    """1/s, upper projection bound of Kd, >= Kd0."""
-    e_deadzone: float = 0.0
-    """Units of the channel output; |e1| below it (|e2| below wn times it) adapts nothing."""
-    e_scale: float = 1.0
-    """Units of the channel output; the error at which adaptation runs at half its peak rate."""
-
-    def __post_init__(self) -> None:
-        for label in ("gamma_p", "gamma_d", "sigma_p", "sigma_d", "kd_min", "e_deadzone"):
-            value = getattr(self, label)
-            if not (math.isfinite(value) and value >= 0.0):
-                raise ValueError(f"AdaptiveGainConfig: {label} must be >= 0, got {value}")
-        for label in ("kp_min", "e_scale"):
-            value = getattr(self, label)
-            if not (math.isfinite(value) and value > 0.0):
-                raise ValueError(f"AdaptiveGainConfig: {label} must be > 0, got {value}")
-        if not (self.kp_min <= self.kp_max and math.isfinite(self.kp_max)):
-            raise ValueError(
-                f"AdaptiveGainConfig: need kp_min <= kp_max < inf, "
-                f"got [{self.kp_min}, {self.kp_max}]"
-            )
-        if not (self.kd_min <= self.kd_max and math.isfinite(self.kd_max)):
-            raise ValueError(
-                f"AdaptiveGainConfig: need kd_min <= kd_max < inf, "
-                f"got [{self.kd_min}, {self.kd_max}]"
-            )
-
-
-def check_adaptation(config: AdaptiveGainConfig, *, kp0: float, kd0: float, dt: float) -> None:
-    """Raise ``ValueError`` unless ``config`` can adapt gains designed at (kp0, kd0) at the
-    sample time ``dt`` (designed gains inside the projection bounds, stable leakage)."""
-    if not (math.isfinite(dt) and dt > 0.0):
-        raise ValueError(f"AdaptiveGains: dt must be > 0 s, got {dt}")
-    if not config.kp_min <= kp0 <= config.kp_max:
-        raise ValueError(
-            f"AdaptiveGains: kp0 = {kp0} outside [kp_min, kp_max] = "
-            f"[{config.kp_min}, {config.kp_max}]"
-        )
-    if not config.kd_min <= kd0 <= config.kd_max:
-        raise ValueError(
-            f"AdaptiveGains: kd0 = {kd0} outside [kd_min, kd_max] = "
-            f"[{config.kd_min}, {config.kd_max}]"
-        )
-    for label in ("sigma_p", "sigma_d"):
-        if getattr(config, label) * dt >= 1.0:
-            raise ValueError(
-                f"AdaptiveGains: {label} * dt = {getattr(config, label) * dt:g} must be < 1 "
-                f"(leakage recursion unstable); lower {label} or dt"
-            )
+__all__ = ["AdaptiveGains"]
 
 
 def _deadzone(e: float, delta: float) -> float:

@@ -49,7 +49,6 @@ import numpy as np
 
 from controllers.interface import Measurement, Reference
 from controllers.landing import (
-    LandingConfig,
     LandingPhase,
     approach_blend,
     descent_profile,
@@ -58,8 +57,14 @@ from controllers.landing import (
     touchdown_lead,
 )
 from controllers.mixer import Mixer
-from controllers.takeoff import (
+from controllers.settings import (
+    ATTITUDE_CHANNELS,
+    POSITION_CHANNELS,
+    LandingConfig,
     TakeoffConfig,
+    check_cascade,
+)
+from controllers.takeoff import (
     TakeoffPhase,
     breakout_ramp,
     foot_slip,
@@ -83,15 +88,7 @@ from controllers.takeoff import (
 from controllers.targets import attitude_targets
 from controllers.vehicle import VehicleParams
 
-__all__ = [
-    "ATTITUDE_CHANNELS",
-    "POSITION_CHANNELS",
-    "QuadrotorCascade",
-    "SisoChannel",
-    "check_cascade",
-    "rebased_offset",
-    "takeover_offset",
-]
+__all__ = ["QuadrotorCascade", "SisoChannel", "rebased_offset", "takeover_offset"]
 
 _PIVOT_LAW = (
     TakeoffPhase.PIVOT,
@@ -103,11 +100,6 @@ _LANDING_FLIGHT = (LandingPhase.APPROACH, LandingPhase.DESCENT)
 """Landing phases flown by the flight cascade on the landing reference."""
 _LANDING_GROUND = (LandingPhase.TOUCHDOWN, LandingPhase.LANDED)
 """Landing phases flown by ``QuadrotorCascade._settle``."""
-
-POSITION_CHANNELS = ("x", "y", "z")
-"""Position channels: world x, y, z (m); their u is an acceleration, m/s^2."""
-ATTITUDE_CHANNELS = ("roll", "pitch", "yaw")
-"""Attitude channels: phi, theta, psi (rad); their u is an angular acceleration, rad/s^2."""
 
 
 class SisoChannel(Protocol):
@@ -193,21 +185,6 @@ def takeover_offset(
     o_hold, v_hold, _ = rebased_offset(o0, v0, np.full_like(t, hold), takeoff.hold_bandwidth)
     late = rebased_offset(o_hold, v_hold, np.maximum(t - hold, 0.0), takeoff.return_bandwidth)
     return tuple(np.where(t < hold, e, x) for e, x in zip(early, late, strict=True))
-
-
-def check_cascade(
-    *, dt: float, max_tilt: float, min_vertical_accel: float, position_decimation: int
-) -> None:
-    """Raise ``ValueError`` for a cascade setting outside its range (see
-    :class:`QuadrotorCascade`)."""
-    if not dt > 0.0:
-        raise ValueError(f"dt must be > 0 s, got {dt}")
-    if int(position_decimation) != position_decimation or position_decimation < 1:
-        raise ValueError(f"position_decimation must be an integer >= 1, got {position_decimation}")
-    if not 0.0 < max_tilt < 0.5 * math.pi:
-        raise ValueError(f"max_tilt must lie in (0, pi/2) rad, got {max_tilt}")
-    if not min_vertical_accel > 0.0:
-        raise ValueError(f"min_vertical_accel must be > 0 m/s^2, got {min_vertical_accel}")
 
 
 def _checked(channels: Mapping[str, SisoChannel], names: tuple[str, ...], kind: str) -> tuple:

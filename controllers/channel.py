@@ -31,84 +31,19 @@ what was really applied after downstream saturation (e.g. the rotor limits in th
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass
-
 import numpy as np
 
-from controllers.adaptive import AdaptiveGainConfig, AdaptiveGains
+from controllers.adaptive import AdaptiveGains
 from controllers.ladrc import LadrcLaw
-from controllers.leso import EULER_STABILITY_LIMIT, OBSERVER_FORMS, LinearESO
-from controllers.rbf import RbfConfig, RbfNetwork
+from controllers.leso import LinearESO
+from controllers.rbf import RbfNetwork
+from controllers.settings import AdaptiveGainConfig, AdrcGains, RbfConfig, check_channel
 from controllers.td import TrackingDifferentiator
 
-__all__ = ["AdrcChannel", "AdrcGains", "check_channel"]
+__all__ = ["AdrcChannel"]
 
 _BASE_NAMES = ("v1", "v2", "z1", "z2", "z3", "kp", "kd", "u", "u_applied")
 _NETWORK_NAMES = ("u_robust", "w_norm")
-
-
-@dataclass(frozen=True)
-class AdrcGains:
-    """Parameters of one ADRC channel (Qiao et al. 2022, Table 2 columns and limits)."""
-
-    kp: float
-    """1/s^2, proportional gain (Kp = wc^2 for a double pole at -wc), >= 0."""
-    kd: float
-    """1/s, derivative gain (Kd = 2 wc), >= 0."""
-    b0: float
-    """(units/s^2) per unit of u, nominal input gain; non-zero."""
-    omega_o: float
-    """rad/s, observer bandwidth, > 0."""
-    r: float
-    """units/s^2, TD speed factor (acceleration bound); > 0 when ``td`` is on."""
-    h0: float
-    """s, TD filter factor; > 0 when ``td`` is on."""
-    u_min: float = -math.inf
-    """Units of u, lower output limit."""
-    u_max: float = math.inf
-    """Units of u, upper output limit (> u_min)."""
-    td: bool = True
-    """Tracking differentiator on; off means v1 = reference and v2 = 0."""
-    observer: str = "zoh"
-    """Discrete LESO form, ``"zoh"`` or ``"euler"`` (``controllers.leso``)."""
-
-    def __post_init__(self) -> None:
-        for label in ("kp", "kd"):
-            value = getattr(self, label)
-            if not (math.isfinite(value) and value >= 0.0):
-                raise ValueError(f"AdrcGains: {label} must be >= 0, got {value}")
-        if not (math.isfinite(self.b0) and self.b0 != 0.0):
-            raise ValueError(f"AdrcGains: b0 must be finite and non-zero, got {self.b0}")
-        if not (math.isfinite(self.omega_o) and self.omega_o > 0.0):
-            raise ValueError(f"AdrcGains: omega_o must be > 0 rad/s, got {self.omega_o}")
-        if self.td:
-            for label in ("r", "h0"):
-                value = getattr(self, label)
-                if not (math.isfinite(value) and value > 0.0):
-                    raise ValueError(
-                        f"AdrcGains: {label} must be > 0 with the tracking differentiator on "
-                        f"(td=True), got {value}"
-                    )
-        if not self.u_min < self.u_max:
-            raise ValueError(f"AdrcGains: need u_min < u_max, got [{self.u_min}, {self.u_max}]")
-        if self.observer not in OBSERVER_FORMS:
-            raise ValueError(
-                f"AdrcGains: observer must be one of {OBSERVER_FORMS}, got {self.observer!r}"
-            )
-
-
-def check_channel(gains: AdrcGains, *, dt: float, name: str = "") -> None:
-    """Raise ``ValueError`` for an invalid ``dt`` (s) or an unstable Euler observer
-    (omega_o dt >= 2) of the channel ``name``."""
-    if not (math.isfinite(dt) and dt > 0.0):
-        raise ValueError(f"AdrcChannel {name!r}: dt must be > 0 s, got {dt}")
-    if gains.observer == "euler" and gains.omega_o * dt >= EULER_STABILITY_LIMIT:
-        raise ValueError(
-            f"AdrcChannel {name!r}: Euler observer unstable, omega_o * dt = "
-            f"{gains.omega_o} * {dt} = {gains.omega_o * dt:g} >= {EULER_STABILITY_LIMIT}; "
-            f'use observer="zoh" or a smaller dt'
-        )
 
 
 class AdrcChannel:

@@ -37,12 +37,15 @@ from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any, Generic, TypeVar
 
-from controllers.adaptive import AdaptiveGainConfig
-from controllers.cascade import ATTITUDE_CHANNELS, POSITION_CHANNELS
-from controllers.channel import AdrcGains
-from controllers.pid import PidGains
-from controllers.rbf import RbfConfig
-from controllers.takeoff import TakeoffConfig
+from controllers.settings import (
+    ATTITUDE_CHANNELS,
+    POSITION_CHANNELS,
+    AdaptiveGainConfig,
+    AdrcGains,
+    PidGains,
+    RbfConfig,
+    TakeoffConfig,
+)
 
 __all__ = [
     "ATTITUDE_CHANNELS",

@@ -59,32 +59,9 @@ import math
 
 import numpy as np
 
-__all__ = ["EULER_STABILITY_LIMIT", "OBSERVER_FORMS", "LinearESO", "observer_gains"]
+from controllers.settings import EULER_STABILITY_LIMIT, OBSERVER_FORMS, observer_gains
 
-OBSERVER_FORMS = ("zoh", "euler")
-"""Discrete observer forms understood by :class:`LinearESO`."""
-
-EULER_STABILITY_LIMIT = 2.0
-"""The forward-Euler observer is stable only for omega_o * T below this value."""
-
-
-def observer_gains(dt: float, omega_o: float, form: str) -> tuple[float, float, float]:
-    """The three observer gains of the ``form`` LESO (module docstring, Eqs. 19-20).
-
-    ``"zoh"``: the discrete L (1, 1/s, 1/s^2) placing all poles at ``exp(-omega_o dt)``;
-    ``"euler"``: the continuous beta = [3 w, 3 w^2, w^3] (1/s, 1/s^2, 1/s^3). The one
-    definition used by :class:`LinearESO` and by the compiled kernel
-    (``controllers.kernel``).
-    """
-    if form == "zoh":
-        q = math.exp(-omega_o * dt)
-        return (
-            1.0 - q**3,
-            1.5 / dt * (1.0 - q) ** 2 * (1.0 + q),
-            (1.0 - q) ** 3 / dt**2,
-        )
-    w = omega_o
-    return (3.0 * w, 3.0 * w**2, w**3)
+__all__ = ["LinearESO"]
 
 
 class LinearESO:

@@ -47,9 +47,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from controllers.settings import check_thrust_limits
 from controllers.vehicle import VehicleParams, allocation_matrix
 
-__all__ = ["Mixer", "airmode_collective_interval", "airmode_fractions", "check_thrust_limits"]
+__all__ = ["Mixer", "airmode_collective_interval", "airmode_fractions"]
 
 
 def _priority_fractions(
@@ -130,12 +131,6 @@ def _lexicographic_max(g: np.ndarray, h: np.ndarray) -> tuple[float, float]:
     best = alpha.max()
     top = alpha >= best - 1e-12
     return float(np.clip(best, 0.0, 1.0)), float(np.clip(beta[top].max(), 0.0, 1.0))
-
-
-def check_thrust_limits(thrust_min: float, thrust_max: float) -> None:
-    """Raise ``ValueError`` unless ``thrust_min < thrust_max`` (N per rotor)."""
-    if not thrust_min < thrust_max:
-        raise ValueError(f"thrust_min ({thrust_min} N) must be below thrust_max ({thrust_max} N)")
 
 
 class Mixer:

@@ -27,51 +27,15 @@ which it holds. At sample ``k`` (period ``dt``), with ``e = r - y``::
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["SATURATION_TOL", "PidChannel", "PidGains", "check_pid", "derivative_pole"]
+from controllers.settings import PidGains, check_pid, derivative_pole
+
+__all__ = ["SATURATION_TOL", "PidChannel"]
 
 SATURATION_TOL = 1e-9
 """Relative gap between demanded and applied output below which the output counts as met."""
-
-
-@dataclass(frozen=True)
-class PidGains:
-    """Gains and limits of one :class:`PidChannel` (units of the channel's u per unit y)."""
-
-    kp: float
-    """Proportional gain, u / y."""
-    ki: float
-    """Integral gain, u / (y s)."""
-    kd: float
-    """Derivative gain, u s / y."""
-    derivative_tau: float
-    """Time constant of the derivative low-pass, s (0: unfiltered)."""
-    u_min: float = -math.inf
-    """Lower output limit, units of u."""
-    u_max: float = math.inf
-    """Upper output limit, units of u."""
-
-
-def check_pid(gains: PidGains, *, dt: float, name: str = "") -> None:
-    """Raise ``ValueError`` for an invalid sample time ``dt`` (s), filter or limits."""
-    if not dt > 0.0:
-        raise ValueError(f"PID channel '{name}': dt must be > 0 s, got {dt}")
-    if gains.derivative_tau < 0.0:
-        raise ValueError(
-            f"PID channel '{name}': derivative_tau must be >= 0 s, got {gains.derivative_tau}"
-        )
-    if not gains.u_min < gains.u_max:
-        raise ValueError(
-            f"PID channel '{name}': u_min ({gains.u_min}) must be below u_max ({gains.u_max})"
-        )
-
-
-def derivative_pole(dt: float, derivative_tau: float) -> float:
-    """``a = exp(-dt / derivative_tau)`` of the derivative low-pass (0: no filter)."""
-    return math.exp(-dt / derivative_tau) if derivative_tau > 0.0 else 0.0
 
 
 class PidChannel:

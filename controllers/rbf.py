@@ -65,139 +65,14 @@ guaranteed tracking performance", IEEE Trans. Neural Netw. 7(2), 388-399, 1996.
 from __future__ import annotations
 
 import math
-import zipfile
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-__all__ = ["RbfConfig", "RbfNetwork", "check_network", "initial_weights", "load_weights"]
+from controllers.settings import N_INPUTS, RbfConfig, check_network, initial_weights
+from controllers.settings.channels import _bounded_weights
 
-N_INPUTS = 3
-"""Inputs of the network: e1, e2, y1 (Qiao et al. 2022, Eq. 14)."""
-
-
-@dataclass(frozen=True)
-class RbfConfig:
-    """Size, output scale and online-learning parameters of the robust network."""
-
-    hidden: int = 6
-    """Number of hidden tansig units (the paper: 6)."""
-    output_scale: float = 1.0
-    """S, units of u; |u_robust| < S."""
-    learning_rate: float = 1.0
-    """eta, 1/s; 0 freezes the weights."""
-    weight_bound: float = 10.0
-    """B, every weight is clipped to [-B, B]."""
-    leakage: float = 0.0
-    """lambda, >= 0; the weights decay towards their initial values at eta lambda (1/s)."""
-    input_scale: tuple[float, float, float] = (1.0, 1.0, 1.0)
-    """(s1, s2, s3): typical sizes of e1 (units), e2 (units/s), y1 (units)."""
-    seed: int = 0
-    """Seed of ``numpy.random.default_rng`` for the initial input weights."""
-    weights_file: str | None = None
-    """Optional ``.npz`` warm start (from :meth:`RbfNetwork.save`); overrides the seed."""
-
-    def __post_init__(self) -> None:
-        if not (isinstance(self.hidden, int) and self.hidden >= 1):
-            raise ValueError(f"RbfConfig: hidden must be an integer >= 1, got {self.hidden!r}")
-        for label in ("output_scale", "weight_bound"):
-            value = getattr(self, label)
-            if not (math.isfinite(value) and value > 0.0):
-                raise ValueError(f"RbfConfig: {label} must be > 0, got {value}")
-        for label in ("learning_rate", "leakage"):
-            value = getattr(self, label)
-            if not (math.isfinite(value) and value >= 0.0):
-                raise ValueError(f"RbfConfig: {label} must be >= 0, got {value}")
-        scales = tuple(self.input_scale)
-        if len(scales) != N_INPUTS or not all(math.isfinite(s) and s > 0.0 for s in scales):
-            raise ValueError(
-                f"RbfConfig: input_scale must be three positive numbers (e1, e2, y1), "
-                f"got {self.input_scale!r}"
-            )
-
-
-def load_weights(path: str | Path, hidden: int) -> tuple[np.ndarray, np.ndarray]:
-    """Read and validate network weights saved by :meth:`RbfNetwork.save`.
-
-    Parameters
-    ----------
-    path:
-        ``.npz`` file with arrays ``w_in`` (hidden, 3) and ``w_out`` (hidden,).
-    hidden:
-        Expected number of hidden units.
-
-    Returns
-    -------
-    tuple of numpy.ndarray
-        (w_in (hidden, 3), w_out (hidden,)), float64 copies.
-
-    Raises
-    ------
-    ValueError
-        If the file is missing, unreadable, lacks an array, or has the wrong shape or
-        non-finite values; the message names the file and the expected shapes.
-    """
-    expected = (
-        f"expected arrays w_in of shape ({hidden}, {N_INPUTS}) and w_out of shape ({hidden},)"
-    )
-    try:
-        with np.load(path, allow_pickle=False) as archive:
-            arrays = {key: np.array(archive[key], dtype=float) for key in archive.files}
-    except FileNotFoundError as exc:
-        raise ValueError(f"RBF weights file {path}: does not exist; {expected}") from exc
-    except (OSError, ValueError, EOFError, zipfile.BadZipFile, AttributeError, TypeError) as exc:
-        raise ValueError(
-            f"RBF weights file {path}: not a readable .npz ({exc}); {expected}"
-        ) from exc
-    missing = [key for key in ("w_in", "w_out") if key not in arrays]
-    if missing:
-        raise ValueError(f"RBF weights file {path}: missing {missing}; {expected}")
-    w_in, w_out = arrays["w_in"], arrays["w_out"]
-    if w_in.shape != (hidden, N_INPUTS) or w_out.shape != (hidden,):
-        raise ValueError(
-            f"RBF weights file {path}: found w_in {w_in.shape} and w_out {w_out.shape}; {expected}"
-        )
-    if not (np.all(np.isfinite(w_in)) and np.all(np.isfinite(w_out))):
-        raise ValueError(f"RBF weights file {path}: non-finite weights; {expected}")
-    return w_in, w_out
-
-
-def _bounded_weights(path: str | Path, config: RbfConfig) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`load_weights`, also refusing weights outside [-weight_bound, weight_bound]."""
-    w_in, w_out = load_weights(path, config.hidden)
-    bound = config.weight_bound
-    if max(np.max(np.abs(w_in)), np.max(np.abs(w_out))) > bound:
-        raise ValueError(
-            f"RBF weights file {path}: weights exceed weight_bound = {bound}; "
-            f"raise weight_bound or retrain"
-        )
-    return w_in, w_out
-
-
-def initial_weights(config: RbfConfig) -> tuple[np.ndarray, np.ndarray]:
-    """The initial weights (w_in (hidden, 3), w_out (hidden,)) of a network (module
-    docstring): the warm start of ``weights_file`` if given, else W_in ~ U(-1, 1) from
-    ``numpy.random.default_rng(seed)`` and w_out = 0."""
-    if config.weights_file is not None:
-        return _bounded_weights(config.weights_file, config)
-    rng = np.random.default_rng(config.seed)
-    return rng.uniform(-1.0, 1.0, size=(config.hidden, N_INPUTS)), np.zeros(config.hidden)
-
-
-def check_network(config: RbfConfig, *, dt: float, b0: float) -> None:
-    """Raise ``ValueError`` unless ``config`` can train at the sample time ``dt`` (s) in a
-    channel of input gain ``b0`` (the leakage step must not overshoot)."""
-    if not (math.isfinite(dt) and dt > 0.0):
-        raise ValueError(f"RbfNetwork: dt must be > 0 s, got {dt}")
-    if not (math.isfinite(b0) and b0 != 0.0):
-        raise ValueError(f"RbfNetwork: b0 must be finite and non-zero, got {b0}")
-    if config.learning_rate * dt * config.leakage >= 1.0:
-        raise ValueError(
-            f"RbfNetwork: learning_rate * dt * leakage = "
-            f"{config.learning_rate * dt * config.leakage:g} must be < 1 (weight decay "
-            f"would overshoot zero); lower leakage or learning_rate"
-        )
+__all__ = ["RbfNetwork"]
 
 
 class RbfNetwork:

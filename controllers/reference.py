@@ -18,8 +18,8 @@ import numpy as np
 from controllers.cascade import QuadrotorCascade, SisoChannel
 from controllers.channel import AdrcChannel
 from controllers.config import ParameterSet
-from controllers.landing import LandingConfig
 from controllers.pid import PidChannel
+from controllers.settings import LandingConfig
 from controllers.spec import CHANNEL_NAMES, CascadeSpec, ChannelSpec, cascade_spec
 from controllers.vehicle import VehicleParams
 

@@ -24,7 +24,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from controllers.config import ParameterSet
-from controllers.landing import LandingConfig
+from controllers.settings import LandingConfig
 from controllers.spec import CONTROLLERS, cascade_spec
 from controllers.vehicle import VehicleParams
 

@@ -21,15 +21,24 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from controllers.adaptive import AdaptiveGainConfig, check_adaptation
-from controllers.cascade import ATTITUDE_CHANNELS, POSITION_CHANNELS, check_cascade
-from controllers.channel import AdrcGains, check_channel
 from controllers.config import ParameterSet
-from controllers.landing import LandingConfig
-from controllers.mixer import check_thrust_limits
-from controllers.pid import PidGains, check_pid
-from controllers.rbf import RbfConfig, check_network
-from controllers.takeoff import TakeoffConfig
+from controllers.settings import (
+    ATTITUDE_CHANNELS,
+    CHANNEL_NAMES,
+    POSITION_CHANNELS,
+    AdaptiveGainConfig,
+    AdrcGains,
+    LandingConfig,
+    PidGains,
+    RbfConfig,
+    TakeoffConfig,
+    check_adaptation,
+    check_cascade,
+    check_channel,
+    check_network,
+    check_pid,
+    check_thrust_limits,
+)
 from controllers.vehicle import VehicleParams
 
 __all__ = ["CHANNEL_NAMES", "CONTROLLERS", "CascadeSpec", "ChannelSpec", "cascade_spec"]
@@ -41,9 +50,6 @@ CONTROLLERS: dict[str, str] = {
     "pid": "cascaded PID on all six channels (baseline, not in the paper)",
 }
 """Registered controller names and one-line descriptions."""
-
-CHANNEL_NAMES = POSITION_CHANNELS + ATTITUDE_CHANNELS
-"""The six channels in cascade order."""
 
 _ADAPTIVE_POSITION = ("ap-adrc", "rbf-adrc")
 _NETWORK_ATTITUDE = ("rbf-adrc",)

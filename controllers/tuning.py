@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import math
 
-from controllers.channel import AdrcGains
+from controllers.settings import AdrcGains
 
 __all__ = ["bandwidth_gains"]
 

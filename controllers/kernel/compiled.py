@@ -42,7 +42,7 @@ from controllers.kernel.layout import (
     REFERENCE_WIDTH,
 )
 from controllers.kernel.pack import pack
-from controllers.landing import LandingConfig
+from controllers.settings import LandingConfig
 from controllers.spec import CascadeSpec, cascade_spec
 from controllers.vehicle import VehicleParams
 

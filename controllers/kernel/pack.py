@@ -15,12 +15,15 @@ from dataclasses import dataclass
 import numpy as np
 
 from controllers.kernel import layout
-from controllers.landing import LandingConfig
-from controllers.leso import observer_gains
-from controllers.pid import derivative_pole
-from controllers.rbf import RbfConfig, initial_weights
+from controllers.settings import (
+    LandingConfig,
+    RbfConfig,
+    TakeoffConfig,
+    derivative_pole,
+    initial_weights,
+    observer_gains,
+)
 from controllers.spec import CHANNEL_NAMES, CascadeSpec, ChannelSpec
-from controllers.takeoff import TakeoffConfig
 from controllers.vehicle import allocation_matrix
 
 __all__ = ["Packed", "batch_internal_names", "pack"]

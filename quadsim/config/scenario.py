@@ -20,7 +20,7 @@ from typing import Any, Literal
 
 import numpy as np
 
-from controllers.landing import LandingConfig
+from controllers.settings import LandingConfig
 from controllers.vehicle import Layout
 from quadsim.config.aerodynamics import AerodynamicsSpec
 from quadsim.config.reference import PIECES, channel_rate, channel_value

@@ -8,7 +8,8 @@ import math
 import numpy as np
 import pytest
 
-from controllers.adaptive import AdaptiveGainConfig, AdaptiveGains
+from controllers.adaptive import AdaptiveGains
+from controllers.settings import AdaptiveGainConfig
 
 DT = 1e-3
 

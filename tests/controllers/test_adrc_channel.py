@@ -16,9 +16,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from controllers.adaptive import AdaptiveGainConfig
-from controllers.channel import AdrcChannel, AdrcGains
-from controllers.rbf import RbfConfig
+from controllers.channel import AdrcChannel
+from controllers.settings import AdaptiveGainConfig, AdrcGains, RbfConfig
 from controllers.tuning import bandwidth_gains
 
 REPO = Path(__file__).resolve().parents[2]

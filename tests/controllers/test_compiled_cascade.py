@@ -25,7 +25,8 @@ from controllers.interface import Measurement, Reference, VehicleController
 from controllers.kernel import CompiledCascade, build_compiled_controller
 from controllers.reference import build_reference_controller
 from controllers.registry import build_controller
-from controllers.takeoff import TakeoffConfig, min_jerk, pivot_feet, rotation_zyx
+from controllers.settings import TakeoffConfig
+from controllers.takeoff import min_jerk, pivot_feet, rotation_zyx
 from controllers.vehicle import VehicleParams
 
 DT = 0.001  # s

@@ -15,11 +15,9 @@ from controllers.kernel.blocks import attitude_targets, fhan, leso_step, td_step
 from controllers.kernel.mixer import mix
 from controllers.kernel.mixer import mix_airmode as kernel_mix_airmode
 from controllers.kernel.pack import pack
-from controllers.leso import observer_gains
 from controllers.mixer import Mixer
-from controllers.pid import PidGains
+from controllers.settings import PidGains, TakeoffConfig, observer_gains
 from controllers.spec import CascadeSpec, ChannelSpec
-from controllers.takeoff import TakeoffConfig
 from controllers.targets import attitude_targets as reference_targets
 from controllers.td import fhan as reference_fhan
 from controllers.vehicle import VehicleParams

@@ -14,8 +14,9 @@ import numpy as np
 from controllers.config import load_parameter_set
 from controllers.interface import Measurement, Reference
 from controllers.kernel import build_compiled_controller
-from controllers.landing import LandingConfig, LandingPhase
+from controllers.landing import LandingPhase
 from controllers.reference import build_reference_controller
+from controllers.settings import LandingConfig
 from controllers.vehicle import VehicleParams
 
 DT = 0.001  # s

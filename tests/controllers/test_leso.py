@@ -7,7 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from controllers.leso import EULER_STABILITY_LIMIT, LinearESO
+from controllers.leso import LinearESO
+from controllers.settings import EULER_STABILITY_LIMIT
 
 PHI_1MS = np.array([[1.0, 1e-3, 0.5e-6], [0.0, 1.0, 1e-3], [0.0, 0.0, 1.0]])
 C = np.array([[1.0, 0.0, 0.0]])

@@ -8,7 +8,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from controllers.rbf import RbfConfig, RbfNetwork
+from controllers.rbf import RbfNetwork
+from controllers.settings import RbfConfig
 
 DT = 1e-3
 CONFIG = RbfConfig(

@@ -18,11 +18,10 @@ from controllers.kernel import takeoff as kt
 from controllers.kernel.mixer import mix_airmode as kernel_mix_airmode
 from controllers.kernel.pack import pack
 from controllers.mixer import Mixer
-from controllers.pid import PidGains
 from controllers.registry import build_controller
+from controllers.settings import PidGains, TakeoffConfig
 from controllers.spec import CascadeSpec, ChannelSpec
 from controllers.takeoff import (
-    TakeoffConfig,
     TakeoffPhase,
     foot_slip,
     pivot_collective_cap,
