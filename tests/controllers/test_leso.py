@@ -1,44 +1,56 @@
-"""The linear extended state observer (Qiao et al. 2022, Eqs. 18-21; Herbst 2013)."""
+"""The linear extended state observer (Qiao et al. 2022, Eqs. 18-21; Herbst 2013): the
+kernel's update (``controllers.kernel.blocks.leso_step``) with the gains the kernel is
+packed with (``controllers.settings.observer_gains``)."""
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 import numpy as np
 import pytest
 
-from controllers.leso import LinearESO
-from controllers.settings import EULER_STABILITY_LIMIT
+from controllers.kernel.blocks import leso_step
+from controllers.settings import EULER_STABILITY_LIMIT, AdrcGains, check_channel, observer_gains
 
 PHI_1MS = np.array([[1.0, 1e-3, 0.5e-6], [0.0, 1.0, 1e-3], [0.0, 0.0, 1.0]])
 C = np.array([[1.0, 0.0, 0.0]])
 
+Step = Callable[[np.ndarray, float, float], np.ndarray]
 
-def _probed_matrix(observer: LinearESO) -> np.ndarray:
+
+def _observer(dt: float, b0: float, omega_o: float, form: str = "zoh") -> Step:
+    """``step(z, y, u) -> z'``: one LESO sample as the kernel runs it."""
+    l1, l2, l3 = observer_gains(dt, omega_o, form)
+    half_t2 = 0.5 * dt * dt
+
+    def step(z: np.ndarray, y: float, u: float) -> np.ndarray:
+        out = leso_step(
+            form == "zoh", z[0], z[1], z[2], y, u, dt, half_t2, b0 * dt, b0 * half_t2, l1, l2, l3
+        )
+        return np.array(out)
+
+    return step
+
+
+def _probed_matrix(step: Step) -> np.ndarray:
     """The homogeneous transition matrix of the implemented update (y = u = 0)."""
-    columns = []
-    for i in range(3):
-        observer.reset(*np.eye(3)[i])
-        columns.append(observer.update(0.0, 0.0).copy())
-    return np.column_stack(columns)
+    return np.column_stack([step(np.eye(3)[i], 0.0, 0.0) for i in range(3)])
 
 
 def test_zoh_gains_match_published_values() -> None:
-    # Herbst 2013 (docs/paper.md): T = 1 ms, omega_o = 50 -> z = 0.9512294,
-    # L = [0.1392920, 6.961701, 116.00418].
-    observer = LinearESO(1e-3, 1.0, 50.0)
-    np.testing.assert_allclose(observer.gains, [0.1392920, 6.961701, 116.00418], rtol=1e-6)
-    assert observer.stable
+    # Herbst 2013: T = 1 ms, omega_o = 50 -> z = 0.9512294, L = [0.1392920, 6.961701, 116.00418].
+    gains = observer_gains(1e-3, 50.0, "zoh")
+    np.testing.assert_allclose(gains, [0.1392920, 6.961701, 116.00418], rtol=1e-6)
 
 
 def test_zoh_error_dynamics_have_triple_eigenvalue_at_exp_minus_omega_t() -> None:
     T, w = 1e-3, 50.0
-    observer = LinearESO(T, 2.0, w)
     q = math.exp(-w * T)
     assert q == pytest.approx(0.9512294, abs=1e-7)
     L = np.array([[1 - q**3], [1.5 / T * (1 - q) ** 2 * (1 + q)], [(1 - q) ** 3 / T**2]])
     expected = (np.eye(3) - L @ C) @ PHI_1MS
-    probed = _probed_matrix(observer)
+    probed = _probed_matrix(_observer(T, 2.0, w))
     np.testing.assert_allclose(probed, expected, rtol=1e-12, atol=1e-15)
     # Characteristic polynomial (lambda - q)^3: robust where the defective eigenvalues are not.
     np.testing.assert_allclose(np.poly(probed), np.poly([q, q, q]), atol=1e-10)
@@ -60,18 +72,18 @@ def _observe_disturbance(c: float, amp: float, w: float, *, T: float, w_o: float
     """Double integrator y'' = b0 u + d, d = c + amp sin(w t), u from a true-state feedback
     plus excitation; returns (t, true state (y, y', f), z) per sample."""
     b0 = 3.0
-    observer = LinearESO(T, b0, w_o)
+    step = _observer(T, b0, w_o)
     y = v = 0.0
-    observer.reset(y, v)
+    z = np.array([y, v, 0.0])
     u = 0.0
     ts, truth, zs = [], [], []
     for k in range(n):
         t = k * T
         if k > 0:
-            observer.update(y, u)
+            z = step(z, y, u)
         ts.append(t)
         truth.append((y, v, c + amp * math.sin(w * t)))
-        zs.append(observer.z.copy())
+        zs.append(z)
         u = (-(25.0 * y + 10.0 * v) + 0.5 * math.sin(7.0 * t)) / b0
         y, v = _plant_step(y, v, t, T, b0 * u + c, amp, w)
     return np.array(ts), np.array(truth), np.array(zs)
@@ -111,72 +123,63 @@ def test_z3_tracks_sinusoidal_disturbance_within_derived_bound() -> None:
 def test_reset_to_first_measurement_avoids_peaking() -> None:
     # Plant at rest at y = 5 with no disturbance and u = 0: starting the observer at the
     # measurement keeps every estimate at its true value; starting at 0 makes z3 peak.
-    T, w_o = 1e-3, 100.0
-    good, bad = LinearESO(T, 1.0, w_o), LinearESO(T, 1.0, w_o)
-    good.reset(5.0)
-    bad.reset(0.0)
+    step = _observer(1e-3, 1.0, 100.0)
+    good, bad = np.array([5.0, 0.0, 0.0]), np.zeros(3)
     peak_good = peak_bad = 0.0
     for _ in range(500):
-        peak_good = max(peak_good, abs(good.update(5.0, 0.0)[2]))
-        peak_bad = max(peak_bad, abs(bad.update(5.0, 0.0)[2]))
+        good, bad = step(good, 5.0, 0.0), step(bad, 5.0, 0.0)
+        peak_good = max(peak_good, abs(good[2]))
+        peak_bad = max(peak_bad, abs(bad[2]))
     assert peak_good == 0.0
     assert peak_bad > 1e3
 
 
 def test_euler_gains_and_error_matrix() -> None:
     T, w = 1e-3, 300.0
-    observer = LinearESO(T, 1.0, w, form="euler")
-    np.testing.assert_allclose(observer.gains, [3 * w, 3 * w**2, w**3])
+    gains = observer_gains(T, w, "euler")
+    np.testing.assert_allclose(gains, [3 * w, 3 * w**2, w**3])
     # Homogeneous matrix I + T (A - beta C), triple eigenvalue 1 - w T.
     A = np.diag([1.0, 1.0], k=1)
-    beta = observer.gains.reshape(3, 1)
-    np.testing.assert_allclose(_probed_matrix(observer), np.eye(3) + T * (A - beta @ C))
-    np.testing.assert_allclose(np.poly(_probed_matrix(observer)), np.poly([1 - w * T] * 3))
+    beta = np.reshape(gains, (3, 1))
+    probed = _probed_matrix(_observer(T, 1.0, w, "euler"))
+    np.testing.assert_allclose(probed, np.eye(3) + T * (A - beta @ C))
+    np.testing.assert_allclose(np.poly(probed), np.poly([1 - w * T] * 3))
+
+
+def _decayed_norm(step: Step) -> float:
+    z = np.array([1.0, 0.0, 0.0])
+    for _ in range(3000):
+        z = step(z, 0.0, 0.0)
+    return float(np.linalg.norm(z))
 
 
 @pytest.mark.parametrize(("w_t", "stable"), [(1.9, True), (2.1, False)])
 def test_euler_is_unstable_beyond_its_limit(w_t: float, stable: bool) -> None:
     T = 1e-3
-    observer = LinearESO(T, 1.0, w_t / T, form="euler")
-    assert observer.stable is stable
     assert (w_t < EULER_STABILITY_LIMIT) is stable
-    observer.reset(1.0, 0.0, 0.0)
-    for _ in range(3000):
-        z = observer.update(0.0, 0.0)
-    norm = float(np.linalg.norm(z))
+    norm = _decayed_norm(_observer(T, 1.0, w_t / T, "euler"))
+    assert norm < 1e-6 if stable else norm > 1e6
+    gains = AdrcGains(kp=1.0, kd=2.0, b0=1.0, omega_o=w_t / T, r=1.0, h0=0.01, observer="euler")
     if stable:
-        assert norm < 1e-6
+        check_channel(gains, dt=T, name="x")
     else:
-        assert norm > 1e6
+        with pytest.raises(ValueError, match="Euler observer unstable"):
+            check_channel(gains, dt=T, name="x")
 
 
 def test_zoh_stays_stable_where_euler_fails() -> None:
-    observer = LinearESO(1e-3, 1.0, 2100.0)
-    observer.reset(1.0, 0.0, 0.0)
-    for _ in range(3000):
-        z = observer.update(0.0, 0.0)
-    assert np.linalg.norm(z) < 1e-6
-
-
-def test_state_view_is_read_only_and_updated_in_place() -> None:
-    observer = LinearESO(1e-3, 1.0, 50.0)
-    z = observer.z
-    observer.reset(1.0, 2.0, 3.0)
-    np.testing.assert_array_equal(z, [1.0, 2.0, 3.0])
-    assert observer.update(1.0, 0.0) is z
-    with pytest.raises(ValueError):
-        z[0] = 0.0
+    assert _decayed_norm(_observer(1e-3, 1.0, 2100.0)) < 1e-6
 
 
 @pytest.mark.parametrize(
-    "args",
-    [
-        (0.0, 1.0, 50.0, "zoh"),
-        (1e-3, 0.0, 50.0, "zoh"),
-        (1e-3, 1.0, -1.0, "zoh"),
-        (1e-3, 1.0, 50.0, "tustin"),
-    ],
+    ("b0", "omega_o", "observer"), [(0.0, 50.0, "zoh"), (1.0, -1.0, "zoh"), (1.0, 50.0, "tustin")]
 )
-def test_rejects_invalid_parameters(args) -> None:
+def test_rejects_invalid_settings(b0: float, omega_o: float, observer: str) -> None:
     with pytest.raises(ValueError):
-        LinearESO(*args)
+        AdrcGains(kp=1.0, kd=2.0, b0=b0, omega_o=omega_o, r=1.0, h0=0.01, observer=observer)
+
+
+def test_rejects_a_non_positive_sample_time() -> None:
+    gains = AdrcGains(kp=1.0, kd=2.0, b0=1.0, omega_o=50.0, r=1.0, h0=0.01)
+    with pytest.raises(ValueError, match="dt must be > 0"):
+        check_channel(gains, dt=0.0, name="x")

@@ -1,13 +1,31 @@
-"""Attitude targets (Qiao et al. 2022, Eqs. 10-12): thrust direction along H, signs, limits."""
+"""Attitude targets (Qiao et al. 2022, Eqs. 10-12): thrust direction along H, signs, limits,
+from the kernel's ``controllers.kernel.blocks.attitude_targets``."""
 
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 import pytest
 
-from controllers.targets import attitude_targets
+from controllers.kernel.blocks import attitude_targets
+from controllers.settings import check_cascade
+
+
+class Target(NamedTuple):
+    roll: float
+    pitch: float
+    collective: float
+
+
+def targets(hx, hy, hz, yaw, roll, pitch, *, max_tilt: float, min_vertical_accel: float):
+    """The kernel's targets for the demand H and the measured attitude."""
+    return Target(
+        *attitude_targets(
+            hx, hy, hz, yaw, roll, pitch, math.tan(max_tilt), math.cos(max_tilt), min_vertical_accel
+        )
+    )
 
 
 def rotation(roll: float, pitch: float, yaw: float) -> np.ndarray:
@@ -31,52 +49,56 @@ def test_thrust_axis_is_parallel_to_demand() -> None:
         yaw = rng.uniform(-math.pi, math.pi)
         # Premise: the tilt limit does not bind.
         assert math.atan2(math.hypot(h[0], h[1]), h[2]) < LOOSE["max_tilt"]
-        t = attitude_targets(*h, yaw, 0.0, 0.0, **LOOSE)
+        t = targets(*h, yaw, 0.0, 0.0, **LOOSE)
         body_z = rotation(t.roll, t.pitch, yaw)[:, 2]
         np.testing.assert_allclose(body_z, h / np.linalg.norm(h), atol=1e-12)
 
 
 def test_collective_with_level_and_tilted_measurement() -> None:
-    t = attitude_targets(0.0, 0.0, 9.8, 0.0, 0.0, 0.0, **LOOSE)
+    t = targets(0.0, 0.0, 9.8, 0.0, 0.0, 0.0, **LOOSE)
     assert t.collective == pytest.approx(9.8)
     roll, pitch = 0.2, -0.1
-    t = attitude_targets(0.0, 0.0, 9.8, 0.0, roll, pitch, **LOOSE)
+    t = targets(0.0, 0.0, 9.8, 0.0, roll, pitch, **LOOSE)
     # Vertical component of the thrust at the measured attitude equals Hz (Eq. 10).
     assert t.collective * rotation(roll, pitch, 0.7)[2, 2] == pytest.approx(9.8)
 
 
 def test_signs_of_horizontal_demands() -> None:
-    plus_x = attitude_targets(1.0, 0.0, 9.8, 0.0, 0.0, 0.0, **LOOSE)
+    plus_x = targets(1.0, 0.0, 9.8, 0.0, 0.0, 0.0, **LOOSE)
     assert plus_x.pitch > 0.0 and plus_x.roll == pytest.approx(0.0)
-    plus_y = attitude_targets(0.0, 1.0, 9.8, 0.0, 0.0, 0.0, **LOOSE)
+    plus_y = targets(0.0, 1.0, 9.8, 0.0, 0.0, 0.0, **LOOSE)
     assert plus_y.roll < 0.0 and plus_y.pitch == pytest.approx(0.0)
     # Yawed by +90 deg, a world +y demand is a body +x demand: pitch forward.
-    yawed = attitude_targets(0.0, 1.0, 9.8, 0.5 * math.pi, 0.0, 0.0, **LOOSE)
+    yawed = targets(0.0, 1.0, 9.8, 0.5 * math.pi, 0.0, 0.0, **LOOSE)
     assert yawed.pitch > 0.0 and yawed.roll == pytest.approx(0.0, abs=1e-12)
 
 
 def test_tilt_limit_keeps_vertical_and_direction() -> None:
     max_tilt = math.radians(20.0)
-    t = attitude_targets(30.0, -40.0, 9.8, 0.3, 0.0, 0.0, max_tilt=max_tilt, min_vertical_accel=1.0)
+    t = targets(30.0, -40.0, 9.8, 0.3, 0.0, 0.0, max_tilt=max_tilt, min_vertical_accel=1.0)
     body_z = rotation(t.roll, t.pitch, 0.3)[:, 2]
     assert math.acos(body_z[2]) == pytest.approx(max_tilt)
-    assert t.hz == pytest.approx(9.8)
+    assert t.collective == pytest.approx(9.8)  # level measurement: the collective is Hz
     assert math.atan2(body_z[1], body_z[0]) == pytest.approx(math.atan2(-40.0, 30.0))
 
 
 def test_non_positive_vertical_demand_is_floored() -> None:
-    t = attitude_targets(1.0, 0.0, -5.0, 0.0, 0.0, 0.0, max_tilt=0.5, min_vertical_accel=1.0)
-    assert t.hz == 1.0
+    t = targets(1.0, 0.0, -5.0, 0.0, 0.0, 0.0, max_tilt=0.5, min_vertical_accel=1.0)
+    assert t.collective == 1.0
     assert math.isfinite(t.pitch) and 0.0 < t.pitch <= 0.5
 
 
 def test_tilt_compensation_is_bounded() -> None:
-    t = attitude_targets(0.0, 0.0, 9.8, 0.0, 1.5, 0.0, max_tilt=0.5, min_vertical_accel=1.0)
+    t = targets(0.0, 0.0, 9.8, 0.0, 1.5, 0.0, max_tilt=0.5, min_vertical_accel=1.0)
     assert t.collective == pytest.approx(9.8 / math.cos(0.5))
 
 
 def test_bad_limits_are_refused() -> None:
+    good = {"dt": 1e-3, "max_tilt": 0.5, "min_vertical_accel": 1.0, "position_decimation": 1}
+    check_cascade(**good)
     with pytest.raises(ValueError, match="max_tilt"):
-        attitude_targets(0.0, 0.0, 9.8, 0.0, 0.0, 0.0, max_tilt=2.0, min_vertical_accel=1.0)
+        check_cascade(**good | {"max_tilt": 2.0})
     with pytest.raises(ValueError, match="min_vertical_accel"):
-        attitude_targets(0.0, 0.0, 9.8, 0.0, 0.0, 0.0, max_tilt=0.5, min_vertical_accel=0.0)
+        check_cascade(**good | {"min_vertical_accel": 0.0})
+    with pytest.raises(ValueError, match="position_decimation"):
+        check_cascade(**good | {"position_decimation": 1.5})
