@@ -5,22 +5,21 @@ environments (extra ``quadsim[gym]``), all built from the same scenario files
 ``load_environment`` and friends live in :mod:`quadsim.envs.dm_task`; the Gymnasium
 environment in :mod:`quadsim.envs.gym_env`. With Gymnasium installed, importing this package
 registers ``quadsim/DeckTakeoff-v0`` and ``quadsim/Hover-v0`` (:mod:`quadsim.envs.registration`)
-without importing the environment itself, so Gymnasium stays optional. The headless OpenGL
-backend is chosen before dm_control is imported, so that its import does not look for a
-display and ``render_mode="rgb_array"`` draws offscreen.
+without importing the environment itself, so Gymnasium stays optional. MuJoCo and
+dm_control are imported here without an OpenGL backend (:func:`quadsim.sinks.gl.defer`):
+EGL or OSMesa is chosen and loaded by the first frame rendered, never by training without a
+render mode (an EGL display initialised before PyTorch imports ``torch._dynamo`` crashes).
 """
 
 from __future__ import annotations
 
 import contextlib
 
-from quadsim.errors import QuadsimError
 from quadsim.sinks import gl
 
-with contextlib.suppress(QuadsimError):  # no headless OpenGL: harmless, nothing is rendered
-    gl.configure(quiet=True)
+gl.defer()  # before dm_control is imported below
 
-from quadsim.envs.dm_task import (
+from quadsim.envs.dm_task import (  # noqa: E402
     ControllerPolicy,
     DeckTakeoff,
     TakeoffPhysics,

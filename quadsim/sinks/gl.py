@@ -13,14 +13,22 @@ instead of a traceback from deep inside PyOpenGL. If ``mujoco``
 was imported before :func:`configure` (a test session, a notebook), the offscreen context
 class MuJoCo's ``Renderer`` uses is switched to the chosen backend, so rendering still
 works without a display.
+
+The probe initialises an EGL display, and so does importing a GL backend into MuJoCo or
+dm_control; in a process that goes on to import ``torch._dynamo`` (PyTorch's optimisers do)
+that crashes. :func:`defer` therefore imports both with no backend and leaves stand-ins
+that call :func:`configure` when the first OpenGL context is made: a process that never
+renders never loads EGL, OSMesa or libGL.
 """
 
 from __future__ import annotations
 
+import contextlib
 import ctypes
 import ctypes.util
 import os
 import sys
+from typing import Any
 
 from quadsim.errors import ConfigError
 
@@ -29,6 +37,7 @@ __all__ = [
     "OSMESA_PACKAGES",
     "GLUnavailableError",
     "configure",
+    "defer",
     "egl_problem",
     "osmesa_problem",
     "software_renderer",
@@ -171,16 +180,116 @@ def software_renderer() -> str | None:
     return text if any(s in text.lower() for s in SOFTWARE_RENDERERS) else None
 
 
-def _switch_loaded_mujoco(backend: str) -> None:
-    """Point an already imported MuJoCo's offscreen ``Renderer`` at ``backend``'s context."""
+_DISABLED = ("disable", "disabled", "off", "false", "0")
+"""``MUJOCO_GL`` values under which MuJoCo and dm_control import no OpenGL backend."""
+
+
+def defer() -> None:
+    """Import MuJoCo and dm_control's renderer without loading OpenGL; the first context
+    made (a frame wanted) runs :func:`configure`.
+
+    Both import their GL backend when first imported, as ``MUJOCO_GL`` says (dm_control's
+    EGL backend initialises a display then); here they are imported with ``MUJOCO_GL``
+    disabled, which is then restored, and their context classes replaced by stand-ins.
+    Nothing is done once a backend is chosen or when ``MUJOCO_GL`` names another backend
+    (e.g. ``glfw`` with a display).
+    """
+    if _chosen is not None:
+        return
+    backend = os.environ.get("MUJOCO_GL")
+    if (backend or "").strip().lower() not in ("", *_PACKAGES):
+        return
+    os.environ["MUJOCO_GL"] = "disable"
+    try:
+        import mujoco  # noqa: F401
+
+        with contextlib.suppress(ImportError):  # dm_control is optional here
+            import dm_control._render  # noqa: F401
+    finally:
+        if backend is None:
+            del os.environ["MUJOCO_GL"]
+        else:
+            os.environ["MUJOCO_GL"] = backend
+    _set_mujoco_context(_FirstGLContext)
+    dm_render = sys.modules.get("dm_control._render")
+    if dm_render is not None:
+        dm_render.Renderer = _first_dm_control_context
+
+
+class _FirstGLContext:
+    """MuJoCo's ``GLContext`` until a backend is chosen: making one runs :func:`configure`
+    and returns the chosen backend's context (None when ``MUJOCO_GL`` disables GL)."""
+
+    def __new__(cls, *args: Any, **kwargs: Any) -> Any:
+        configure()
+        from mujoco.rendering.classic import gl_context
+
+        real = gl_context.GLContext
+        if real is None:
+            return None
+        if real is _FirstGLContext:
+            raise RuntimeError("no OpenGL backend was switched in for MuJoCo")
+        if cls is not _FirstGLContext:  # a subclass (MuJoCo's Renderer adds a __del__)
+            extra = {k: v for k, v in vars(cls).items() if k not in ("__dict__", "__weakref__")}
+            real = type(cls.__name__, (real,), extra)
+        return real(*args, **kwargs)
+
+
+def _first_dm_control_context(*args: Any, **kwargs: Any) -> Any:
+    """dm_control's ``_render.Renderer`` until a backend is chosen: runs :func:`configure`,
+    then makes the chosen backend's context."""
+    configure()
+    from dm_control import _render
+
+    if _render.Renderer is _first_dm_control_context:
+        raise RuntimeError("no OpenGL backend was switched in for dm_control")
+    return _render.Renderer(*args, **kwargs)
+
+
+def _set_mujoco_context(cls: type | None) -> None:
+    """Make ``cls`` the context class of MuJoCo's offscreen ``Renderer``."""
+    import mujoco
     from mujoco.rendering.classic import gl_context
 
-    if getattr(gl_context, "_MUJOCO_GL", None) == backend:
-        return
+    gl_context.GLContext = cls
+    mujoco.GLContext = cls
+
+
+def _switch_loaded_mujoco(backend: str) -> None:
+    """Point an already imported MuJoCo's offscreen ``Renderer`` (and dm_control's, when
+    imported) at ``backend``'s context: always for EGL and OSMesa, for another backend only
+    where :func:`defer` left a stand-in."""
+    from mujoco.rendering.classic import gl_context
+
+    standing_in = getattr(gl_context, "GLContext", None) is _FirstGLContext
     if backend == "egl":
         from mujoco.egl import GLContext
+
+        _set_mujoco_context(GLContext)
     elif backend == "osmesa":
         from mujoco.osmesa import GLContext
-    else:
+
+        _set_mujoco_context(GLContext)
+    elif standing_in and backend in _DISABLED:
+        _set_mujoco_context(None)
+    elif standing_in:
+        from mujoco.glfw import GLContext
+
+        _set_mujoco_context(GLContext)
+    dm_render = sys.modules.get("dm_control._render")
+    if dm_render is not None:
+        _switch_dm_control(dm_render, backend)
+
+
+def _switch_dm_control(dm_render: Any, backend: str) -> None:
+    """Point dm_control's ``_render.Renderer`` at ``backend`` through dm_control's own
+    importers, as its import with that ``MUJOCO_GL`` would have."""
+    standing_in = dm_render.Renderer is _first_dm_control_context
+    if not standing_in and (backend not in _PACKAGES or backend == dm_render.BACKEND):
         return
-    gl_context.GLContext = GLContext
+    for names, importer in dm_render._ALL_RENDERERS + dm_render._NO_RENDERER:
+        if backend in names:
+            dm_render.Renderer = importer()
+            dm_render.BACKEND = names[0]
+            dm_render.USING_GPU = names[0] in dm_render.constants.EGL + dm_render.constants.GLFW
+            return
