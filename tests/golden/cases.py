@@ -176,6 +176,32 @@ CASES: tuple[Case, ...] = (
     Case("paper_case1_rbf", "case1_tracking", "rbf-adrc", 0, 0.5, (), ("FLYING",)),
     Case("paper_case2_ladrc", "case2_position", "ladrc", 0, 0.5, (), ("FLYING",)),
     Case("paper_case3_ap", "case3_attitude_realistic", "ap-adrc", 0, 0.5, (), ("FLYING",)),
+    # position loops every third sample, Euler-form observers, the tracking differentiator
+    Case(
+        "variants_ladrc",
+        "case1_tracking",
+        "ladrc",
+        0,
+        0.6,
+        (
+            "controller.overrides.position_decimation=3",
+            "controller.overrides.ladrc.y.observer=euler",
+            "controller.overrides.ladrc.roll.observer=euler",
+            "controller.overrides.ladrc.yaw.observer=euler",
+            "controller.overrides.ladrc.x.td=true",
+            "controller.overrides.ladrc.pitch.td=true",
+        ),
+        ("FLYING",),
+    ),
+    Case(
+        "fault_decimated_pid",
+        "rotor_fault",
+        "pid",
+        0,
+        0.6,
+        ("controller.overrides.position_decimation=3", "faults.0.start=0.2"),
+        ("FLYING",),
+    ),
     Case(
         "hover_step_pid",
         "hover_disturbance",
@@ -201,6 +227,9 @@ LOOP_CASES: tuple[Case, ...] = (
     Case("loop_tilted_deck", "tilted_deck", "rbf-adrc", 0, 3.0),
     Case("loop_deck_landing", "deck_landing", "ladrc", 0, 3.1, _LANDING_SHORT),
     Case("loop_air_pid", "tilted_deck", "pid", 0, 1.5, _AIR),
+    Case("loop_offshore_deck", "offshore_deck", "pid", 2, 1.5, (_EARLY,)),
+    Case("loop_rotor_fault", "rotor_fault", "ladrc", 0, 1.0, ("faults.0.start=0.3",)),
+    Case("loop_case1", "case1_tracking", "rbf-adrc", 0, 1.0),
     Case(
         "loop_floor_strike",
         "tilted_deck",
