@@ -27,12 +27,11 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import quadsim
-from controllers.interface import Measurement, Reference
 from controllers.phase import Phase
 from quadsim.config.scenario import Scenario
 from quadsim.physics.from_scenario import thrust_limits
 from quadsim.sim.controller_factory import build_scenario_controller, load_parameter_set
-from tests.golden.cases import CASES, Case, replay
+from tests.golden.cases import CASES, Case, measurement, reference, replay
 
 P = Phase
 STEPS: dict[Phase, frozenset[Phase]] = {
@@ -170,22 +169,14 @@ def _phase(controller) -> Phase:
 def fly(controller, meas: np.ndarray, ref: np.ndarray) -> tuple[Phase, list[Phase], np.ndarray]:
     """Reset on the first rows, then update on the rest: the phase after ``reset``, the
     phase and the rotor commands of every update."""
-    controller.reset(_measurement(meas[0]), _reference(ref[0]))
+    controller.reset(measurement(meas[0]), reference(ref[0]))
     start = _phase(controller)
     phases, forces = [], np.empty((len(meas) - 1, 4))
     for k in range(1, len(meas)):
         t = (k - 1) * controller.dt
-        forces[k - 1] = controller.update(t, _measurement(meas[k]), _reference(ref[k]))
+        forces[k - 1] = controller.update(t, measurement(meas[k]), reference(ref[k]))
         phases.append(_phase(controller))
     return start, phases, forces
-
-
-def _measurement(row: np.ndarray) -> Measurement:
-    return Measurement(row[0:3], row[3:6], row[6:9], row[9:12], row[12:15])
-
-
-def _reference(row: np.ndarray) -> Reference:
-    return Reference(row[0:3], float(row[3]), row[4:7], float(row[7]), row[8:11], float(row[11]))
 
 
 # ---- synthetic streams ----
@@ -256,13 +247,18 @@ def test_any_stream_keeps_the_guarantees(controllers, setup: str, stream) -> Non
     check_run(Rules.of(SETUPS[setup]), start, phases, forces)
 
 
+@pytest.fixture(scope="module")
+def spares() -> dict:
+    return {name: build_scenario_controller(SETUPS[name]) for name in ("pivot", "mission")}
+
+
 @_SETTINGS
 @given(before=streams(max_segments=3), after=streams(max_segments=3))
-def test_reset_forgets_what_was_flown(controllers, before, after) -> None:
-    """A controller reset after any flight flies the next stream exactly as one reset after
-    nothing but another stream's reset (every phase and signal back to its start)."""
-    for setup in ("pivot", "mission"):
-        used, other = controllers[setup], build_scenario_controller(SETUPS[setup])
+def test_reset_forgets_what_was_flown(controllers, spares, before, after) -> None:
+    """A controller reset after any flight flies the next stream exactly as another one
+    with a different past (every phase and signal back to its start)."""
+    for setup, other in spares.items():
+        used = controllers[setup]
         fly(used, *before)
         a = fly(used, *after)
         b = fly(other, *after)
@@ -350,7 +346,7 @@ def test_the_golden_runs_keep_the_guarantees(c: Case) -> None:
     controller = build_scenario_controller(scenario)
     forces, internals, names = replay(data, controller)
     phases = [Phase.of(v) for v in internals[:, names.index("phase")]]
-    controller.reset(_measurement(data["reset_measurement"]), _reference(data["reset_reference"]))
+    controller.reset(measurement(data["reset_measurement"]), reference(data["reset_reference"]))
     check_run(Rules.of(scenario), _phase(controller), phases, forces)
     assert {p.name for p in phases} >= set(c.phases)
 

@@ -5,7 +5,8 @@ packed measurement (15,) and reference (12,) rows the loop hands the controller,
 sensor noise, at every control sample, and the pair its ``reset`` got) and its outputs
 (rotor commands and every internal signal, by name). Replaying the inputs through a
 freshly built controller must give the stored outputs: the regression test of the
-control laws that depends neither on MuJoCo nor on how the kernel lays out its state.
+control laws that depends neither on the MuJoCo version nor on how the kernel lays out
+its state.
 
 A loop golden file holds a short, decimated closed-loop telemetry of ``quadsim.run``,
 valid for the MuJoCo version that recorded it (physics round-off differs between versions).
@@ -277,7 +278,8 @@ def case(name: str) -> Case:
     for c in (*CASES, *LOOP_CASES):
         if c.name == name:
             return c
-    raise KeyError(f"no golden case {name!r}; cases: {', '.join(c.name for c in CASES)}")
+    names = ", ".join(c.name for c in (*CASES, *LOOP_CASES))
+    raise KeyError(f"no golden case {name!r}; cases: {names}")
 
 
 def metadata(data: Any) -> dict[str, Any]:

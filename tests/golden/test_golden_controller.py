@@ -24,6 +24,7 @@ from quadsim.sim.stepping import batch_measurement, batch_reference
 from tests.golden.cases import (
     ATOL,
     CASES,
+    LOOP_CASES,
     REGENERATE,
     Case,
     case,
@@ -109,7 +110,7 @@ def test_one_compiled_cascade_of_every_case_gives_the_stored_outputs() -> None:
 
 
 def test_every_file_says_how_it_was_made() -> None:
-    for c in CASES:
+    for c in (*CASES, *LOOP_CASES):
         meta = metadata(_load(c))
         assert meta["command"] == c.command()
         assert meta["commit"] and meta["mujoco"] and meta["case"]["name"] == c.name
