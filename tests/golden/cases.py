@@ -195,6 +195,18 @@ CASES: tuple[Case, ...] = (
         ("FLYING",),
     ),
     Case(
+        "decimated_rbf",
+        "case1_tracking",
+        "rbf-adrc",
+        0,
+        0.5,
+        (
+            "controller.overrides.position_decimation=3",
+            "controller.overrides.ladrc.yaw.observer=euler",
+        ),
+        ("FLYING",),
+    ),
+    Case(
         "fault_decimated_pid",
         "rotor_fault",
         "pid",
@@ -250,9 +262,17 @@ LOOP_CASES: tuple[Case, ...] = (
         2.2,
         ("disturbances=[{type: step, start: 1.3, force: [2000.0, 0.0, 0.0]}]",),
     ),
+    Case(
+        "loop_mujoco_warning",
+        "hover_disturbance",
+        "ladrc",
+        1,
+        2.2,
+        ("disturbances=[{type: step, start: 1.3, force: [1000000000000.0, 0.0, 0.0]}]",),
+    ),
 )
 """Closed-loop goldens of ``quadsim.run`` (decimated telemetry, one MuJoCo version); the
-last two end in a failure (its status, reason and time are part of the golden)."""
+last three end in a failure (its status, reason and time are part of the golden)."""
 LOOP_STRIDE = 20
 
 
