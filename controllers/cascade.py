@@ -58,6 +58,7 @@ from controllers.landing import (
     touchdown_lead,
 )
 from controllers.mixer import Mixer
+from controllers.names import ATTITUDE_CHANNELS, POSITION_CHANNELS
 from controllers.takeoff import (
     TakeoffConfig,
     TakeoffPhase,
@@ -103,11 +104,6 @@ _LANDING_FLIGHT = (LandingPhase.APPROACH, LandingPhase.DESCENT)
 """Landing phases flown by the flight cascade on the landing reference."""
 _LANDING_GROUND = (LandingPhase.TOUCHDOWN, LandingPhase.LANDED)
 """Landing phases flown by ``QuadrotorCascade._settle``."""
-
-POSITION_CHANNELS = ("x", "y", "z")
-"""Position channels: world x, y, z (m); their u is an acceleration, m/s^2."""
-ATTITUDE_CHANNELS = ("roll", "pitch", "yaw")
-"""Attitude channels: phi, theta, psi (rad); their u is an angular acceleration, rad/s^2."""
 
 
 class SisoChannel(Protocol):

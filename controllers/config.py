@@ -38,8 +38,8 @@ from pathlib import Path
 from typing import Any, Generic, TypeVar
 
 from controllers.adaptive import AdaptiveGainConfig
-from controllers.cascade import ATTITUDE_CHANNELS, POSITION_CHANNELS
 from controllers.channel import AdrcGains
+from controllers.names import ATTITUDE_CHANNELS, CHANNELS, POSITION_CHANNELS
 from controllers.pid import PidGains
 from controllers.rbf import RbfConfig
 from controllers.takeoff import TakeoffConfig
@@ -58,9 +58,6 @@ __all__ = [
     "parameter_set_names",
     "params_dir",
 ]
-
-CHANNELS = POSITION_CHANNELS + ATTITUDE_CHANNELS
-"""All six channels of the cascade, in cascade order."""
 
 T = TypeVar("T")
 

@@ -22,11 +22,12 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from controllers.adaptive import AdaptiveGainConfig, check_adaptation
-from controllers.cascade import ATTITUDE_CHANNELS, POSITION_CHANNELS, check_cascade
+from controllers.cascade import check_cascade
 from controllers.channel import AdrcGains, check_channel
 from controllers.config import ParameterSet
 from controllers.landing import LandingConfig
 from controllers.mixer import check_thrust_limits
+from controllers.names import ATTITUDE_CHANNELS, POSITION_CHANNELS
 from controllers.pid import PidGains, check_pid
 from controllers.rbf import RbfConfig, check_network
 from controllers.takeoff import TakeoffConfig

@@ -11,7 +11,7 @@ controller (same seed, same disturbances, same parameter set), computes
   a complete run folder as ``quadsim scenario`` writes it (``telemetry.npz``, ``run.json``,
   ``metrics.json``, ``plots/``, ``complete.json`` last), so ``quadsim render``, ``view``
   and ``export`` take it;
-* the figures of :mod:`quadsim.sinks.plots`, every controller overlaid.
+* the figures of :mod:`quadsim.analysis.plots`, every controller overlaid.
 
 This module also holds the single-run outputs of ``quadsim scenario``
 (:func:`record_run`, :func:`run_outputs`: ``metrics.json`` and the plots) and the argparse
@@ -29,8 +29,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from quadsim.analysis.units import CHANNEL_UNITS
 from quadsim.errors import ConfigError
+from quadsim.units import CHANNEL_UNITS
 
 if TYPE_CHECKING:
     from quadsim.config.scenario import Scenario
@@ -117,8 +117,8 @@ def run_controller(
 
 
 def plot_run(result: RunResult, out_dir: Path) -> list[Path]:
-    """The single-run figures of :mod:`quadsim.sinks.plots` into ``out_dir``; returns the paths."""
-    from quadsim.sinks.plots import plot_runs
+    """The single-run figures of :mod:`quadsim.analysis.plots` into ``out_dir``; the paths."""
+    from quadsim.analysis.plots import plot_runs
 
     return plot_runs([(result.controller_name, result.telemetry)], result.scenario, out_dir)
 
@@ -295,12 +295,12 @@ def compare(
         Draw a bar over the finished runs on stderr.
     """
     from controllers.registry import CONTROLLERS
+    from quadsim.analysis.plots import plot_runs
     from quadsim.config.scenario import load_scenario
     from quadsim.errors import did_you_mean
     from quadsim.sim.controller_factory import build_scenario_step_controller
     from quadsim.sim.run import run_one
     from quadsim.sinks import run_folder
-    from quadsim.sinks.plots import plot_runs
     from quadsim.sinks.progress import runs_bar
 
     if not controllers or len(set(controllers)) != len(controllers):

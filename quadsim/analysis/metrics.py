@@ -68,7 +68,7 @@ point; ``deck_pose`` = (heave, roll, pitch)); deck coordinates of the COM are
 * ``drift_m``: largest horizontal distance of the COM from its lift-off position after
   lift-off (null without lift-off);
 * ``abort``: ``"slid"`` or ``"cannot_level"`` when the controller's internal ``phase``
-  (``controllers.takeoff.TakeoffPhase``) ends in an abort, else null;
+  (``controllers.phase.Phase``) ends in an abort, else null;
 * ``recontacts``: rises of the contact after lift-off;
 * ``max_tilt_rad``: largest ``arccos(cos(phi) cos(theta))`` from lift-off on;
 * ``time_to_level_s``: from lift-off to the first moment from which ``|phi|, |theta| <
@@ -123,9 +123,10 @@ from typing import Any
 
 import numpy as np
 
-from controllers.config import CHANNELS
-from quadsim.analysis.units import CHANNEL_UNITS
+from controllers.names import CHANNELS
+from controllers.phase import ABORTS, Phase
 from quadsim.sim.telemetry import Telemetry
+from quadsim.units import CHANNEL_UNITS
 
 __all__ = [
     "CHANNELS",
@@ -216,8 +217,6 @@ FOOT_RADIUS_M = 0.02
 """m: foot sphere radius (``models/quadrotor.xml``)."""
 FOOT_CONTACT_M = 0.002
 """m: a foot sphere this close to the deck plane (or into it) counts as touching."""
-ABORTS = {4: "slid", 5: "cannot_level"}
-"""``phase`` internal values of an aborted take-off (``controllers.takeoff.TakeoffPhase``)."""
 
 CLEAN_MAX_SLIP_M = 0.02
 """m: largest slip on the deck before lift-off of a clean take-off."""
@@ -748,7 +747,7 @@ def _takeoff(
     )
     abort = None
     if "phase" in telemetry.internal_names and len(time):
-        abort = ABORTS.get(round(float(telemetry.internal("phase")[-1])))
+        abort = ABORTS.get(Phase.of(telemetry.internal("phase")[-1]))
     if k_lo is None:
         return TakeoffMetrics(
             None,

@@ -5,7 +5,9 @@
 ``reference`` (the reference trajectory pieces a scenario names) and ``aerodynamics``
 (the ``vehicle.aerodynamics`` entry).
 
-May import: :mod:`quadsim.errors`, :mod:`quadsim.resources`, the spec parsers of
-:mod:`quadsim.disturbances` and :mod:`quadsim.physics.faults`, and :mod:`controllers`'
-pure-data modules. Never MuJoCo, the loop or the sinks.
+May import: :mod:`quadsim.errors`, :mod:`quadsim.resources` and :mod:`controllers`'
+pure-data modules. Never MuJoCo, numba, the physics, the disturbances, the loop or the sinks
+(``pyproject.toml``, ``[tool.importlinter]``); the entry types of ``disturbances:`` and
+``faults:`` are reached through ``registries``, which imports their package only when a
+scenario lists such an entry.
 """

@@ -24,6 +24,7 @@ from controllers.landing import LandingConfig
 from controllers.vehicle import Layout
 from quadsim.config.aerodynamics import AerodynamicsSpec
 from quadsim.config.reference import PIECES, channel_rate, channel_value
+from quadsim.config.registries import DISTURBANCES, FAULTS
 from quadsim.config.schema import (
     MAX_NESTING,
     check_nesting,
@@ -34,9 +35,7 @@ from quadsim.config.schema import (
     meta,
     parse_yaml,
 )
-from quadsim.disturbances import DISTURBANCES, check_noise_budget
 from quadsim.errors import ConfigError, did_you_mean
-from quadsim.physics.faults import FAULTS
 from quadsim.resources import scenarios_dir
 
 __all__ = [
@@ -338,7 +337,10 @@ class Scenario:
                 f"(2 / controller.rate = {2 * control_dt:g} s); a run needs at least two "
                 "controller updates"
             )
-        check_noise_budget(self.disturbances, self.duration, self.physics.timestep)
+        if self.disturbances:
+            DISTURBANCES.module().check_noise_budget(
+                self.disturbances, self.duration, self.physics.timestep
+            )
         if rows > MAX_ROWS:
             raise ValueError(
                 f"'duration' = {self.duration:g} s at controller.rate = "

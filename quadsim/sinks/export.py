@@ -8,7 +8,7 @@ CSV (``telemetry.csv``)
     (empty for dimensionless columns). Vector columns are flattened with named components
     (:data:`COMPONENTS`: ``position_x``, ``quaternion_w``, ``euler_roll``, ``rotor_force_1``,
     ``deck_pose_heave``, ...); controller internals become ``internal.<name>`` (e.g.
-    ``internal.x.z3``, unit ``m/s^2``: :func:`quadsim.analysis.units.internal_unit`);
+    ``internal.x.z3``, unit ``m/s^2``: :func:`quadsim.units.internal_unit`);
     ``airborne`` is 0/1. Numbers are written with 17 significant digits,
     so they read back bit for bit. Read with ``numpy.loadtxt(path, delimiter=",",
     skiprows=2)`` or ``pandas.read_csv(path, header=[0, 1])``.
@@ -36,10 +36,10 @@ from typing import Any
 
 import numpy as np
 
-from quadsim.analysis.units import internal_unit
 from quadsim.config.schema import check_path_text
 from quadsim.errors import ConfigError, QuadsimError
 from quadsim.sim.telemetry import COLUMNS, Telemetry
+from quadsim.units import internal_unit
 
 __all__ = [
     "COMPONENTS",

@@ -5,9 +5,9 @@ from __future__ import annotations
 import pytest
 
 from controllers.registry import CONTROLLERS
-from quadsim.analysis.units import internal_unit, pretty
 from quadsim.config.scenario import load_scenario
 from quadsim.sim.controller_factory import build_scenario_step_controller
+from quadsim.units import internal_unit, pretty
 
 DIMENSIONLESS = {"phase"}
 """Internals without a unit (the take-off / landing phase number)."""
@@ -18,7 +18,7 @@ def test_every_internal_has_a_unit(controller: str) -> None:
     scenario, _ = load_scenario("hover", overrides=[f"controller.name={controller}"])
     names = build_scenario_step_controller([scenario]).internal_names
     unknown = [n for n in names if not internal_unit(n) and n not in DIMENSIONLESS]
-    assert not unknown, f"{controller}: add units for {unknown} to quadsim.analysis.units"
+    assert not unknown, f"{controller}: add units for {unknown} to quadsim.units"
 
 
 def test_units_follow_the_channel() -> None:

@@ -6,7 +6,7 @@ import json
 from pathlib import Path
 
 from quadsim.analysis.compare import compare, run_outputs
-from quadsim.sinks.plots import FIGURES
+from quadsim.analysis.plots import FIGURES
 
 
 def test_comparison_writes_table_csv_metrics_and_plots(tmp_path: Path) -> None:

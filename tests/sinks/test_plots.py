@@ -13,10 +13,11 @@ import numpy as np
 import pytest
 from PIL import Image
 
+from quadsim.analysis import plots
 from quadsim.config.scenario import load_scenario
 from quadsim.sim.controller_factory import build_scenario_controller
 from quadsim.sim.run import run_one
-from quadsim.sinks import plots, sweep_plots
+from quadsim.sinks import sweep_plots
 from quadsim.sinks.sweep_labels import metric_label, parameter_label
 
 

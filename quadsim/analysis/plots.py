@@ -33,8 +33,10 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from controllers.phase import Phase
 from quadsim.analysis.metrics import channel_errors
-from quadsim.analysis.units import internal_unit, pretty
+from quadsim.analysis.score import run_windows
+from quadsim.units import internal_unit, pretty
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -70,8 +72,6 @@ _MIN_HEIGHT = 4.2
 """in, smallest figure height (a one-panel figure is not a strip)."""
 _BAND = {"lw": 3.2, "alpha": 0.3, "solid_capstyle": "butt"}
 """Line style of references and targets: a wide translucent band."""
-_IDLE = 0
-"""``phase`` internal of the take-off ground phase (``controllers.takeoff.TakeoffPhase``)."""
 
 
 def _pyplot():
@@ -133,7 +133,7 @@ def ground_phase(tel: Telemetry) -> np.ndarray:
     """(rows,) bool: rows in the take-off ground phase (rotors idle; no attitude target)."""
     if "phase" not in tel.internal_names:
         return np.zeros(len(tel["time"]), dtype=bool)
-    return tel.internal("phase") == _IDLE
+    return np.round(tel.internal("phase")) == Phase.IDLE
 
 
 def _shade_ground(ax: Axes, tel: Telemetry) -> None:
@@ -338,7 +338,6 @@ def plot_runs(
     title:
         Figure title prefix; default the scenario name.
     """
-    from quadsim.analysis.score import run_windows
     from quadsim.physics.from_scenario import thrust_limits, true_vehicle_params
 
     out_dir = Path(out_dir)
