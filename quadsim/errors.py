@@ -9,7 +9,14 @@ from __future__ import annotations
 import difflib
 from collections.abc import Iterable
 
-__all__ = ["ConfigError", "QuadsimError", "damaged_folder", "did_you_mean", "printable"]
+__all__ = [
+    "ConfigError",
+    "NotScorableError",
+    "QuadsimError",
+    "damaged_folder",
+    "did_you_mean",
+    "printable",
+]
 
 
 class QuadsimError(Exception):
@@ -42,6 +49,12 @@ class ConfigError(QuadsimError):
             where.append(f"key '{printable(key)}'")
         prefix = (", ".join(where) + ": ") if where else ""
         super().__init__(prefix + printable(" ".join(message.splitlines()), limit=None))
+
+
+class NotScorableError(QuadsimError):
+    """A run too short to score: fewer than two telemetry rows (it failed in its first
+    control period). Its outputs record the message instead of the metrics, and the run's
+    own status (not ok) sets the exit status."""
 
 
 def damaged_folder(kind: str, folder: object, why: str, remedy: str) -> ConfigError:

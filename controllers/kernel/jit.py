@@ -47,6 +47,7 @@ from __future__ import annotations
 
 import hashlib
 import os
+import pickle
 import subprocess
 import sys
 import tempfile
@@ -254,8 +255,16 @@ def _cached(dispatcher: Any, args: tuple) -> bool:
         cache = dispatcher._cache
         key = cache._index_key(args, dispatcher.targetctx.codegen())
         return key in cache._cache_file._load_index()
-    except Exception:  # numba's cache internals: fall back to compiling here
+    except _CACHE_UNREADABLE:  # fall back to compiling here
         return True
+
+
+_CACHE_UNREADABLE = (AttributeError, OSError, EOFError, pickle.UnpicklingError)
+"""What numba's cache internals (``numba.core.caching``, numba 0.68) raise in :func:`_cached`
+for a cache that cannot be read: AttributeError for a dispatcher without a file cache
+(``NullCache``), OSError for an index file that cannot be opened, EOFError and
+UnpicklingError for a damaged index (numba replaces the index file atomically, so a
+reader never sees one half written)."""
 
 
 def _start(dispatcher: Any, signature: Any, command: str) -> None:

@@ -20,6 +20,7 @@ Scheduler spellings (``--scheduler``):
 
 from __future__ import annotations
 
+import sys
 from collections.abc import Iterator
 from concurrent.futures import Executor
 from contextlib import ExitStack, contextmanager
@@ -27,7 +28,13 @@ from types import ModuleType
 
 from quadsim.errors import ConfigError
 
-__all__ = ["CONNECT_TIMEOUT", "LOCAL_PREFIX", "check_scheduler", "dask_executor"]
+__all__ = [
+    "CONNECT_TIMEOUT",
+    "LOCAL_PREFIX",
+    "check_scheduler",
+    "dask_executor",
+    "lost_worker_errors",
+]
 
 LOCAL_PREFIX = "local:"
 """``local:N`` starts a local cluster of N worker processes."""
@@ -51,6 +58,14 @@ def _distributed() -> ModuleType:
             source="--scheduler",
         ) from None
     return distributed
+
+
+def lost_worker_errors() -> tuple[type[BaseException], ...]:
+    """The exceptions by which Dask reports a case whose worker died (``KilledWorker``:
+    killed for memory, crashed); none while ``distributed`` is not loaded (no Dask executor
+    can be running then)."""
+    distributed = sys.modules.get("distributed")
+    return () if distributed is None else (distributed.KilledWorker,)
 
 
 def check_scheduler(scheduler: str) -> int | None:

@@ -29,7 +29,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from quadsim.errors import ConfigError
+from quadsim.errors import ConfigError, NotScorableError
 from quadsim.units import CHANNEL_UNITS
 
 if TYPE_CHECKING:
@@ -45,6 +45,7 @@ __all__ = [
     "record_run",
     "run_compare",
     "run_controller",
+    "run_metrics",
     "run_outputs",
     "table_rows",
 ]
@@ -123,8 +124,25 @@ def plot_run(result: RunResult, out_dir: Path) -> list[Path]:
     return plot_runs([(result.controller_name, result.telemetry)], result.scenario, out_dir)
 
 
-def run_outputs(result: RunResult, out_dir: Path, *, plots: bool = True) -> list[str]:
-    """Write ``metrics.json`` and (``plots``) the single-run figures into the run folder.
+def run_metrics(result: RunResult) -> dict[str, Any]:
+    """What ``metrics.json`` holds for ``result``: :func:`metrics_for`, or for a run too
+    short to score (:class:`quadsim.errors.NotScorableError`, a failure in its first control
+    period) the reason, ``{"error": ..., "status": ..., "reason": ...}``."""
+    try:
+        return metrics_for(result)
+    except NotScorableError as exc:
+        return {"error": str(exc), "status": str(result.status), "reason": result.reason}
+
+
+def run_outputs(
+    result: RunResult,
+    out_dir: Path,
+    *,
+    plots: bool = True,
+    metrics: dict[str, Any] | None = None,
+) -> list[str]:
+    """Write ``metrics.json`` (``metrics``, by default :func:`run_metrics`) and (``plots``)
+    the single-run figures into the run folder.
 
     Returns the file names written (for the summary line).
     """
@@ -132,11 +150,7 @@ def run_outputs(result: RunResult, out_dir: Path, *, plots: bool = True) -> list
 
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    try:
-        metrics = metrics_for(result)
-    except ValueError as exc:  # too few rows (a failure in the first control period)
-        metrics = {"error": str(exc), "status": str(result.status), "reason": result.reason}
-    write_metrics(metrics, out_dir / "metrics.json")
+    write_metrics(run_metrics(result) if metrics is None else metrics, out_dir / "metrics.json")
     if not plots:
         return ["metrics.json"]
     figures = plot_run(result, out_dir / "plots")
@@ -144,15 +158,20 @@ def run_outputs(result: RunResult, out_dir: Path, *, plots: bool = True) -> list
 
 
 def record_run(
-    result: RunResult, document: dict[str, Any], out_dir: Path, *, plots: bool = True
+    result: RunResult,
+    document: dict[str, Any],
+    out_dir: Path,
+    *,
+    plots: bool = True,
+    metrics: dict[str, Any] | None = None,
 ) -> list[str]:
     """A run folder's outputs but the marker: ``telemetry.npz``, ``run.json``, then
-    :func:`run_outputs`; the caller seals the folder after any further output
-    (:func:`quadsim.sinks.run_folder.seal`). Returns the names beyond the first two."""
+    :func:`run_outputs` (with ``metrics``); the caller seals the folder after any further
+    output (:func:`quadsim.sinks.run_folder.seal`). Returns the names beyond the first two."""
     from quadsim.sinks.outputs import write_run
 
     write_run(result, document, out_dir, complete=False)
-    return run_outputs(result, out_dir, plots=plots)
+    return run_outputs(result, out_dir, plots=plots, metrics=metrics)
 
 
 def _value(x: Any) -> float | None:

@@ -17,7 +17,8 @@ Per channel (``channels.<name>``)
 ``rmse``, ``iae = int |e| dt``, ``ise = int e^2 dt``, ``itae = int (t - t0) |e| dt``
 (trapezoidal rule over the whole run, ``t0`` the first row's time), ``peak_error``
 (max ``|e|``), ``steady_state_error`` (mean ``e``) and ``steady_state_band`` (max ``|e|``)
-over the last ``steady_window`` seconds.
+over the last ``steady_window`` seconds, ``final_error`` (``e`` at the last row; the
+command line's summary prints it).
 
 ``response`` is ``"step"`` when the reference jumps (or starts away from the output at the
 first row) by at least ``step_threshold`` and then stays constant to the end; the step
@@ -55,8 +56,9 @@ The deck's top-surface centre is at world ``(0, 0, height + heave)`` with attitu
 point; ``deck_pose`` = (heave, roll, pitch)); deck coordinates of the COM are
 ``R^T (p - centre)``. With contact meaning ``deck_contact_force > contact_threshold``:
 
-* ``liftoff_time_s``: start of the contact-free stretch that made the lift-off detector
-  first report ``airborne`` (null if it never did);
+* ``liftoff_time_s``: when the plant's lift-off detector (``airborne``,
+  ``quadsim.physics.kernels.liftoff_update``) first lifted off: the start of the
+  contact-free stretch that made it first report ``airborne`` (null if it never did);
 * ``slip_m``: largest in-plane (deck x, y) displacement of the COM in deck coordinates
   from its first-row value, over the rows before lift-off (all rows without lift-off);
   a pivot on the uphill feet (``takeoff.mode: pivot``) moves the COM without sliding;
@@ -69,7 +71,9 @@ point; ``deck_pose`` = (heave, roll, pitch)); deck coordinates of the COM are
   lift-off (null without lift-off);
 * ``abort``: ``"slid"`` or ``"cannot_level"`` when the controller's internal ``phase``
   (``controllers.phase.Phase``) ends in an abort, else null;
-* ``recontacts``: rises of the contact after lift-off;
+* ``recontacts``: returns of the detector's ``airborne`` to false after that lift-off
+  (each a touch of the deck; touches closer together than the detector's hold time count
+  once);
 * ``max_tilt_rad``: largest ``arccos(cos(phi) cos(theta))`` from lift-off on;
 * ``time_to_level_s``: from lift-off to the first moment from which ``|phi|, |theta| <
   level_tolerance`` (2 deg) holds for ``hold`` seconds;
@@ -125,6 +129,7 @@ import numpy as np
 
 from controllers.names import CHANNELS
 from controllers.phase import ABORTS, Phase
+from quadsim.errors import NotScorableError
 from quadsim.sim.telemetry import Telemetry
 from quadsim.units import CHANNEL_UNITS
 
@@ -173,6 +178,7 @@ class ChannelMetrics:
     peak_error: float
     steady_state_error: float
     steady_state_band: float
+    final_error: float
     reference_settled_at_s: float
     settling_band: float
     settling_time_s: float | None
@@ -469,7 +475,7 @@ def compute_metrics(
     """
     time = np.asarray(telemetry["time"], dtype=float)
     if time.shape[0] < 2:
-        raise ValueError(f"metrics need at least two telemetry rows, got {time.shape[0]}")
+        raise NotScorableError(f"metrics need at least two telemetry rows, got {time.shape[0]}")
     bands = _bands(band)
     signals = channel_errors(telemetry)
     channels = {
@@ -591,6 +597,7 @@ def _channel(
         peak_error=float(np.max(abs_err)),
         steady_state_error=float(np.mean(err[tail])),
         steady_state_band=float(np.max(abs_err[tail])),
+        final_error=float(err[-1]),
         reference_settled_at_s=float(time[k_s]),
         settling_band=float(settle_band),
         settling_time_s=settle,
@@ -730,10 +737,11 @@ def _takeoff(
 ) -> TakeoffMetrics:
     n = len(time)
     contact = telemetry["deck_contact_force"] > contact_threshold
-    airborne = np.flatnonzero(telemetry["airborne"])
+    airborne = np.asarray(telemetry["airborne"], dtype=bool)
+    lifted = np.flatnonzero(airborne)
     k_lo: int | None = None
-    if airborne.size:
-        k_air = int(airborne[0])
+    if lifted.size:
+        k_air = int(lifted[0])
         touching = np.flatnonzero(contact[:k_air])
         k_lo = int(touching[-1]) + 1 if touching.size else 0
     on_deck = slice(0, n if k_lo is None else max(k_lo, 1))
@@ -763,7 +771,7 @@ def _takeoff(
             abort=abort,
         )
     t_lo = float(time[k_lo])
-    rises = np.flatnonzero(contact[k_lo + 1 :] & ~contact[k_lo:-1])
+    returns = np.flatnonzero(airborne[k_air:-1] & ~airborne[k_air + 1 :])
     euler = telemetry["euler"]
     tilt = np.arccos(np.clip(np.cos(euler[:, 0]) * np.cos(euler[:, 1]), -1.0, 1.0))
     level = (np.abs(euler[:, 0]) < level_tolerance) & (np.abs(euler[:, 1]) < level_tolerance)
@@ -777,7 +785,7 @@ def _takeoff(
     return TakeoffMetrics(
         liftoff_time_s=t_lo,
         slip_m=slip,
-        recontacts=int(rises.size),
+        recontacts=int(returns.size),
         max_tilt_rad=float(np.max(tilt[k_lo:])),
         time_to_level_s=None if t_level is None else t_level - t_lo,
         time_to_hover_s=None if t_hover is None else t_hover - t_lo,

@@ -73,7 +73,7 @@ import os
 import shlex
 import sys
 from collections.abc import Iterable, Iterator, Sequence
-from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
+from concurrent.futures import BrokenExecutor, Executor, ProcessPoolExecutor, as_completed
 from contextlib import AbstractContextManager, contextmanager, nullcontext
 from dataclasses import dataclass, field
 from multiprocessing import get_context
@@ -86,7 +86,7 @@ from tqdm import tqdm
 from quadsim.analysis import cluster
 from quadsim.analysis.sweep_folder import read_rows
 from quadsim.config.schema import from_mapping, load_yaml, meta
-from quadsim.errors import ConfigError, QuadsimError, did_you_mean
+from quadsim.errors import ConfigError, NotScorableError, QuadsimError, did_you_mean
 from quadsim.sinks.run_folder import folder_lock
 from quadsim.sinks.sweep_maps import MapSpec, check_map, plot_map
 from quadsim.sinks.sweep_plots import plot_sweep, succeeded
@@ -353,7 +353,7 @@ def _flatten(value: Any, prefix: str, out: dict[str, Any]) -> None:
 
 
 def run_case(base: str, fixed: Sequence[str], case: Case) -> dict[str, Any]:
-    """Run one case and return its flat row; never raises for a failing run."""
+    """Run one case and return its flat row (:func:`run_cases_vectorised`)."""
     return run_cases_vectorised(base, fixed, [case])[0]
 
 
@@ -362,8 +362,9 @@ def run_cases_vectorised(
 ) -> list[dict[str, Any]]:
     """Run ``cases`` as the worlds of one :func:`quadsim.sim.run.run` call (one
     ``mujoco.batch.Batch`` for several) and return their rows, each equal to the row of the
-    case run alone to round-off. A case that fails to load, or a batch that cannot run
-    (its error), gives error rows; never raises."""
+    case run alone to round-off. A case the scenario schema or the controller refuses
+    (:class:`quadsim.errors.QuadsimError`) gives error rows; a diverged run is a row with its
+    status; any other exception is a bug and propagates."""
     from quadsim.sim.run import run
 
     rows = [_case_row(c) for c in cases]
@@ -372,18 +373,12 @@ def run_cases_vectorised(
         for row, s in zip(rows, scenarios, strict=True):
             row["controller"] = s.controller.name
         results = run(scenarios)
-    except Exception as exc:  # a failing case is recorded, never fatal
+    except QuadsimError as exc:  # the user's case: recorded with its message
         return [
             {**_error_row(c, exc), "controller": r.get("controller", "")}
             for c, r in zip(cases, rows, strict=True)
         ]
-    out = []
-    for case, row, result in zip(cases, rows, results, strict=True):
-        try:
-            out.append(_result_row(row, result))
-        except Exception as exc:  # metrics of a broken run: recorded, never fatal
-            out.append({**_error_row(case, exc), "controller": row["controller"]})
-    return out
+    return [_result_row(row, result) for row, result in zip(rows, results, strict=True)]
 
 
 def _case_row(case: Case) -> dict[str, Any]:
@@ -425,7 +420,7 @@ def _metric_columns(result: Any) -> dict[str, Any]:
 
     try:
         metrics = score(result)
-    except ValueError as exc:
+    except NotScorableError as exc:
         return {"metrics_error": str(exc)}
     flat: dict[str, Any] = {}
     _flatten(metrics, "", flat)
@@ -643,6 +638,7 @@ def _execute(
             yield from task(base, fixed, group)
         return
     futures = {pool.submit(task, base, tuple(fixed), g): g for g in groups}
+    lost = (BrokenExecutor, *cluster.lost_worker_errors())
     for future in as_completed(futures):
         if future.cancelled():  # dropped by the executor, e.g. a Dask scheduler that went away
             raise QuadsimError(
@@ -652,7 +648,7 @@ def _execute(
             )
         try:
             yield from future.result()
-        except Exception as exc:  # a worker that died (e.g. killed for memory)
+        except lost as exc:  # a worker that died (e.g. killed for memory)
             yield from (_error_row(c, exc) for c in futures[future])
 
 

@@ -8,7 +8,6 @@ traceback.
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 import textwrap
 from pathlib import Path
@@ -148,7 +147,10 @@ def _cmd_scenario(args: argparse.Namespace) -> int:
     with run_folder.claim(out_dir, overwrite=args.overwrite, needed_bytes=needed):
         with progress_bar(scenario.duration, enabled=not args.quiet) as bar:
             result = run_one(scenario, controller, name=scenario.controller.name, progress=bar)
-        extra = compare_cmd.record_run(result, document, out_dir, plots=args.plots)  # before video
+        metrics = compare_cmd.run_metrics(result)
+        extra = compare_cmd.record_run(  # before the video
+            result, document, out_dir, plots=args.plots, metrics=metrics
+        )
         extra += sinks.run_sinks(args, result, out_dir)
         run_folder.seal(out_dir, str(result.status))  # truly last: the folder is complete
     s = summarise(result)
@@ -158,21 +160,23 @@ def _cmd_scenario(args: argparse.Namespace) -> int:
         f"status     {s['status']}" + (f": {s['reason']}" if s["reason"] else ""),
         f"simulated  {s['end_time']:.3f} s, {s['rows']} controller steps",
     ]
-    metrics = _read_metrics(out_dir)
-    if scenario.initial.on_deck:
-        lt, recontacts = _liftoff_facts(metrics, s)
+    if "error" in metrics:  # too short to score (NotScorableError)
+        lines.append(f"metrics    none: {metrics['error']}")
+    if scenario.initial.on_deck and "takeoff" in metrics:
+        t = metrics["takeoff"]
+        lt = t["liftoff_time_s"]
         lines.append(
             f"lift-off   {'none' if lt is None else f'{lt:.3f} s'}, deck re-contacts "
-            f"{recontacts}" + (" before the landing" if scenario.landing is not None else "")
+            f"{t['recontacts']}" + (" before the landing" if scenario.landing is not None else "")
         )
         lines.append(f"take-off   {_takeoff_verdict(metrics)}")
     if scenario.landing is not None:
         lines.append(f"landing    {_landing_verdict(metrics)}")
-    if "final_position_error_m" in s and scenario.landing is None:  # a landing ends on the deck
-        ex, ey, ez = s["final_position_error_m"]
+    if "channels" in metrics and scenario.landing is None:  # a landing ends on the deck
+        e = {ch: m["final_error"] for ch, m in metrics["channels"].items()}
         lines.append(
-            f"final err  x {ex:+.4f} m, y {ey:+.4f} m, z {ez:+.4f} m, "
-            f"yaw {s['final_yaw_error_rad']:+.4f} rad"
+            f"final err  x {e['x']:+.4f} m, y {e['y']:+.4f} m, z {e['z']:+.4f} m, "
+            f"yaw {e['yaw']:+.4f} rad"
         )
     lines.append(f"outputs    {out_dir}/ ({', '.join(['telemetry.npz', 'run.json', *extra])})")
     print("\n".join(lines))
@@ -180,26 +184,6 @@ def _cmd_scenario(args: argparse.Namespace) -> int:
         print("quadsim: interrupted; run the same command again to start over", file=sys.stderr)
         return 130
     return 0 if result.status is RunStatus.OK else 1
-
-
-def _read_metrics(out_dir: Path) -> dict:
-    """The run's ``metrics.json``, or ``{}`` when it cannot be read."""
-    try:
-        metrics = json.loads((out_dir / "metrics.json").read_text(encoding="utf-8"))
-    except (OSError, ValueError):
-        return {}
-    return metrics if isinstance(metrics, dict) else {}
-
-
-def _liftoff_facts(metrics: dict, summary: dict) -> tuple[float | None, int]:
-    """The take-off's lift-off time and re-contacts, from ``metrics.json`` (which ends the
-    take-off at a landing's start, so a mission's touchdown is not counted), else the run's
-    own lift-off detector (its final lift-off)."""
-    try:
-        t = metrics["takeoff"]
-        return t["liftoff_time_s"], int(t["recontacts"])
-    except (KeyError, TypeError, ValueError):
-        return summary["liftoff_time"], summary["deck_recontacts"]
 
 
 _ABORTS = {
@@ -216,7 +200,7 @@ _ABORTS = {
 
 
 def _takeoff_verdict(metrics: dict) -> str:
-    """The take-off line of the summary, from the run's ``metrics.json``."""
+    """The take-off line of the summary, from the run's metrics (``metrics.json``)."""
     if "takeoff" not in metrics:
         return "no take-off metrics in metrics.json"
     t = metrics["takeoff"]
@@ -237,7 +221,7 @@ def _takeoff_verdict(metrics: dict) -> str:
 
 
 def _landing_verdict(metrics: dict) -> str:
-    """The landing line of the summary, from the run's ``metrics.json``."""
+    """The landing line of the summary, from the run's metrics (``metrics.json``)."""
     from quadsim.analysis import metrics as m
 
     if "landing" not in metrics:

@@ -45,7 +45,9 @@ def default_run_dir(scenario_name: str, root: Path = Path("runs")) -> Path:
 
 
 def summarise(result: RunResult) -> dict[str, Any]:
-    """Headline numbers of a run: final tracking errors, lift-off, status."""
+    """Headline facts of a run for ``run.json``: status, length, the lift-off detector's
+    result and the peak rotor force. The tracking errors are the metrics'
+    (``metrics.json``, :mod:`quadsim.analysis.metrics`)."""
     tel = result.telemetry
     summary: dict[str, Any] = {
         "status": str(result.status),
@@ -56,11 +58,6 @@ def summarise(result: RunResult) -> dict[str, Any]:
         "deck_recontacts": result.recontacts,
     }
     if tel.rows:
-        err = tel["reference_position"][-1] - tel["position"][-1]
-        yaw_err = float(np.angle(np.exp(1j * (tel["reference_yaw"][-1] - tel["euler"][-1, 2]))))
-        summary["final_position_error_m"] = [float(e) for e in err]
-        summary["final_yaw_error_rad"] = yaw_err
-        summary["final_roll_pitch_rad"] = [float(a) for a in tel["euler"][-1, :2]]
         summary["peak_rotor_force_N"] = float(np.max(np.abs(tel["rotor_force"])))
     return summary
 

@@ -3,8 +3,6 @@
 from __future__ import annotations
 
 import importlib.metadata
-import json
-from pathlib import Path
 
 import pytest
 
@@ -49,7 +47,7 @@ def test_each_subcommand_help_shows_its_examples(
         assert f"  {line}" in out
 
 
-def test_failed_takeoff_verdict_states_the_criteria(tmp_path: Path) -> None:
+def test_failed_takeoff_verdict_states_the_criteria() -> None:
     takeoff = {
         "liftoff_time_s": 1.0,
         "clean": False,
@@ -58,8 +56,7 @@ def test_failed_takeoff_verdict_states_the_criteria(tmp_path: Path) -> None:
         "hover_tolerance_m": 0.05,
         "hold_s": 0.5,
     }
-    (tmp_path / "metrics.json").write_text(json.dumps({"takeoff": takeoff}))
-    verdict = " ".join(cli._takeoff_verdict(cli._read_metrics(tmp_path)).split())  # wrapped
+    verdict = " ".join(cli._takeoff_verdict({"takeoff": takeoff}).split())  # wrapped
     assert verdict.startswith("not clean: level 2.30 s after lift-off")
     for words in ("slip on the deck < 20 mm", "< 2 deg for 0.5 s within 1.5 s of lift-off"):
         assert words in verdict
