@@ -126,3 +126,31 @@ def test_no_liftoff() -> None:
     assert take["liftoff_time_s"] is None
     assert take["time_to_level_s"] is None and take["time_to_hover_s"] is None
     assert compute_metrics(tel)["takeoff"] is None
+
+
+def test_liftoff_and_recontacts_are_the_detectors_record() -> None:
+    """The metrics read lift-off and re-contacts from the recorded ``airborne`` trace of the
+    plant's detector, not from a second reading of the contact force: a force spike the
+    detector did not report is no re-contact, and each return of ``airborne`` to false is
+    one."""
+    tel, t = _takeoff_telemetry(slip_total=0.0)
+    force = tel.columns["deck_contact_force"]
+    airborne = tel.columns["airborne"]
+    force[(t >= 5.0) & (t < 5.002)] = 3.0  # not seen by the detector (airborne stays true)
+    airborne[(t >= 6.0) & (t < 6.03)] = False  # the detector's second re-contact
+    airborne[(t >= 7.0) & (t < 7.03)] = False  # and its third
+    take = compute_metrics(tel, deck=DeckFrame(height=HEIGHT), contact_threshold=0.05)["takeoff"]
+    falls = int(np.sum(airborne[:-1] & ~airborne[1:]))
+    assert falls == 3  # the trace as built: the blip at 2 s, then 6 s and 7 s
+    assert take["recontacts"] == falls
+    # lift-off: the detector first reports airborne at 1.02 s, after the quiet hold that
+    # started when the force vanished at LIFTOFF
+    assert t[np.argmax(airborne)] == pytest.approx(LIFTOFF + 0.02)
+    assert take["liftoff_time_s"] == pytest.approx(LIFTOFF, abs=DT / 2)
+
+
+def test_a_detector_that_never_reports_airborne_means_no_liftoff() -> None:
+    tel, _ = _takeoff_telemetry(slip_total=0.0)
+    tel.columns["airborne"][:] = False  # contact force gone, but the detector saw no lift-off
+    take = compute_metrics(tel, deck=DeckFrame(height=HEIGHT))["takeoff"]
+    assert take["liftoff_time_s"] is None and take["recontacts"] == 0
