@@ -18,7 +18,11 @@ network settings, PID gains, output limits and the attitude-target limits. Layou
     pid:        {x: {kp, ki, kd, derivative_tau}, ... all six channels}
     adaptation: {x: {gamma_p, ...}, ... all six channels}
     network:    {roll: {hidden, ...}, pitch: .., yaw: ..}
-    takeoff:    {clearance, spool_threshold, hold_bandwidth, hold_time, return_bandwidth}
+    takeoff:    {clearance, spool_threshold, hold_bandwidth, hold_time, return_bandwidth, ...}
+
+``takeoff.foot`` is not a key: the feet are the vehicle model's, which a simulator fills in
+(``quadsim.sim.controller_factory`` reads them from the MJCF); a set built here carries
+:class:`controllers.takeoff.TakeoffConfig`'s default, the shipped model's feet.
 
 The output limits of ``limits.output`` are written into both the LADRC and the PID gains
 of their channel. Every key is required and unknown keys are refused: the builder raises
@@ -277,7 +281,7 @@ def parameter_set_from_mapping(data: Mapping[str, Any]) -> ParameterSet:
                 lambda d, p, _: _record(RbfConfig, d, p),
             )
         ),
-        takeoff=_record(TakeoffConfig, data["takeoff"], "takeoff"),
+        takeoff=_record(TakeoffConfig, data["takeoff"], "takeoff", foot=TakeoffConfig.foot),
     )
 
 

@@ -153,4 +153,3 @@ takeoff:
   heave_rise_limit: 0.02  # m/s: lift off only when the deck is not rising faster
   heave_wait: 3.5  # s longest wait for that once level
   abort_time: 0.6  # s: after an abort, set down (attitude back to the deck, the cap holding the raised side), then the collective fades over this
-  foot: [0.15, 0.12, 0.02]  # m: feet at (+-0.15, +-0.15, -0.12), radius 0.02 (models/quadrotor.xml)

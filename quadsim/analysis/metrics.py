@@ -63,7 +63,8 @@ point; ``deck_pose`` = (heave, roll, pitch)); deck coordinates of the COM are
   from its first-row value, over the rows before lift-off (all rows without lift-off);
   a pivot on the uphill feet (``takeoff.mode: pivot``) moves the COM without sliding;
 * ``foot_slip_m``: largest in-plane sliding of a foot touching the deck, over the same
-  rows: each foot's centre (:data:`FEET`, body frame, through the ``euler`` column) in
+  rows: each foot's centre (``quadsim.config.feet.model_feet``, the foot spheres of
+  ``models/quadrotor.xml``, body frame, through the ``euler`` column) in
   deck coordinates, minus the rolling of its sphere (``r (dtheta x n)`` per row, ``dtheta``
   the rotation relative to the deck), summed over the rows in which the sphere is within
   :data:`FOOT_CONTACT_M` of the deck plane; the clean criterion uses it;
@@ -129,6 +130,7 @@ import numpy as np
 
 from controllers.names import CHANNELS
 from controllers.phase import ABORTS, Phase
+from quadsim.config.feet import Feet, model_feet
 from quadsim.errors import NotScorableError
 from quadsim.sim.telemetry import Telemetry
 from quadsim.units import CHANNEL_UNITS
@@ -217,10 +219,6 @@ class ControlMetrics:
     saturation_time_per_rotor_s: tuple[float, ...] | None
 
 
-FEET = ((0.15, -0.15, -0.12), (0.15, 0.15, -0.12), (-0.15, 0.15, -0.12), (-0.15, -0.15, -0.12))
-"""m: foot sphere centres in the body frame (``models/quadrotor.xml``)."""
-FOOT_RADIUS_M = 0.02
-"""m: foot sphere radius (``models/quadrotor.xml``)."""
 FOOT_CONTACT_M = 0.002
 """m: a foot sphere this close to the deck plane (or into it) counts as touching."""
 
@@ -849,14 +847,20 @@ def _rotation(euler: np.ndarray) -> np.ndarray:
 
 
 def foot_slip(
-    position: np.ndarray, euler: np.ndarray, deck_pose: np.ndarray, deck: DeckFrame
+    position: np.ndarray,
+    euler: np.ndarray,
+    deck_pose: np.ndarray,
+    deck: DeckFrame,
+    feet: Feet | None = None,
 ) -> float:
-    """Largest in-plane sliding of a touching foot on the deck, m (module docstring).
+    """Largest in-plane sliding of a touching foot on the deck, m (module docstring);
+    ``feet`` default to the model's (:func:`quadsim.config.feet.model_feet`).
 
     Rolling is removed: a sphere of radius ``r`` turning by ``dtheta`` (relative to the
     deck, deck frame) on the plane of normal ``n = e3`` moves its centre by ``r (dtheta x
     n)`` without sliding.
     """
+    feet = model_feet() if feet is None else feet
     n = len(position)
     if n < 2:
         return 0.0
@@ -872,12 +876,12 @@ def foot_slip(
         ],
         axis=1,
     )
-    rolling = FOOT_RADIUS_M * np.column_stack([dtheta[:, 1], -dtheta[:, 0]])  # dtheta x e3
+    rolling = feet.radius * np.column_stack([dtheta[:, 1], -dtheta[:, 0]])  # dtheta x e3
     worst = 0.0
-    for foot in FEET:
+    for foot in feet.centres:
         centre = position + np.einsum("nij,j->ni", r_body, np.asarray(foot))
         local = deck_coordinates(centre, deck_pose, deck)
-        touching = local[:, 2] - FOOT_RADIUS_M <= FOOT_CONTACT_M
+        touching = local[:, 2] - feet.radius <= FOOT_CONTACT_M
         both = touching[1:] & touching[:-1]
         slide = np.where(both[:, None], np.diff(local[:, :2], axis=0) - rolling, 0.0)
         path = np.cumsum(slide, axis=0)

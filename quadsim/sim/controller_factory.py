@@ -2,12 +2,15 @@
 
 Parameter sets are data files (``controllers/params/*.yaml``, or any YAML path). The
 scenario's ``controller.overrides`` mapping is merged over the file before validation,
-so ``--set controller.overrides.ladrc.x.kp=5`` changes one gain.
+so ``--set controller.overrides.ladrc.x.kp=5`` changes one gain. The take-off's foot
+geometry (``takeoff.foot``) is the simulated model's (:func:`quadsim.config.feet.model_feet`),
+not a parameter.
 """
 
 from __future__ import annotations
 
 import copy
+import dataclasses
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -17,6 +20,7 @@ from controllers.interface import VehicleController
 from controllers.kernel import build_compiled_controller
 from controllers.registry import CONTROLLERS, build_controller
 from quadsim import seeding
+from quadsim.config.feet import model_feet
 from quadsim.config.scenario import Scenario
 from quadsim.config.schema import describe_folder, load_yaml
 from quadsim.errors import ConfigError, did_you_mean
@@ -93,9 +97,11 @@ def _parse_parameter_set(path: Path, overrides: dict[str, Any] | None) -> Parame
     if not isinstance(document, dict):
         raise ConfigError("expected a mapping of parameter-set keys", source=source)
     try:
-        return parameter_set_from_mapping(document)
+        parameter_set = parameter_set_from_mapping(document)
     except ValueError as exc:
         raise ConfigError(str(exc), source=source) from None
+    takeoff = dataclasses.replace(parameter_set.takeoff, foot=model_feet().takeoff_foot)
+    return dataclasses.replace(parameter_set, takeoff=takeoff)
 
 
 def build_scenario_controller(scenario: Scenario) -> VehicleController:
