@@ -6,8 +6,7 @@ expected, with a "did you mean" where a name looks like a typo.
 
 from __future__ import annotations
 
-import difflib
-from collections.abc import Iterable
+from controllers.schema import did_you_mean, located, printable
 
 __all__ = [
     "ConfigError",
@@ -42,13 +41,7 @@ class ConfigError(QuadsimError):
         self.source = source
         self.key = key
         self.detail = message
-        where = []
-        if source:
-            where.append(printable(str(source)))
-        if key:
-            where.append(f"key '{printable(key)}'")
-        prefix = (", ".join(where) + ": ") if where else ""
-        super().__init__(prefix + printable(" ".join(message.splitlines()), limit=None))
+        super().__init__(located(message, source, key))
 
 
 class NotScorableError(QuadsimError):
@@ -62,33 +55,3 @@ def damaged_folder(kind: str, folder: object, why: str, remedy: str) -> ConfigEr
     return ConfigError(
         f"this {kind} folder is damaged or incomplete: {why}; {remedy}", source=str(folder)
     )
-
-
-MAX_SHOWN = 200
-"""Characters of a user-given name or key quoted in a message (the rest is elided)."""
-
-
-def printable(text: str, limit: int | None = MAX_SHOWN) -> str:
-    """``text`` on one line: control characters escaped (``\\n``), cut to ``limit``
-    characters with ``...`` (a user's 100k-character key must not flood the terminal)."""
-    if not text.isprintable():
-        text = "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)
-    return text if limit is None or len(text) <= limit else text[: limit - 3] + "..."
-
-
-def did_you_mean(name: str, choices: Iterable[str]) -> str:
-    """Return ``" (did you mean 'x'?)"`` for the closest choice, or ``""`` if none is close.
-
-    Case is ignored (``rk4`` -> ``RK4``), and a name that starts exactly one choice
-    (``rbf`` -> ``rbf-adrc``) suggests it.
-    """
-    options = [str(c) for c in choices]
-    folded = {c.casefold(): c for c in options}
-    text = str(name).casefold()
-    if text in folded:
-        return f" (did you mean '{folded[text]}'?)"
-    starts = [c for c in options if text and c.casefold().startswith(text)]
-    if len(starts) == 1:
-        return f" (did you mean '{starts[0]}'?)"
-    close = difflib.get_close_matches(text, list(folded), n=1, cutoff=0.6)
-    return f" (did you mean '{folded[close[0]]}'?)" if close else ""

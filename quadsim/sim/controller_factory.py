@@ -19,6 +19,7 @@ from controllers.config import ParameterSet, parameter_set_from_mapping, params_
 from controllers.interface import VehicleController
 from controllers.kernel import build_compiled_controller
 from controllers.registry import CONTROLLERS, build_controller
+from controllers.schema import SchemaError
 from quadsim import seeding
 from quadsim.config.feet import model_feet
 from quadsim.config.scenario import Scenario
@@ -97,9 +98,9 @@ def _parse_parameter_set(path: Path, overrides: dict[str, Any] | None) -> Parame
     if not isinstance(document, dict):
         raise ConfigError("expected a mapping of parameter-set keys", source=source)
     try:
-        parameter_set = parameter_set_from_mapping(document)
-    except ValueError as exc:
-        raise ConfigError(str(exc), source=source) from None
+        parameter_set = parameter_set_from_mapping(document, source=source)
+    except SchemaError as exc:
+        raise ConfigError(exc.detail, source=exc.source, key=exc.key) from None
     takeoff = dataclasses.replace(parameter_set.takeoff, foot=model_feet().takeoff_foot)
     return dataclasses.replace(parameter_set, takeoff=takeoff)
 

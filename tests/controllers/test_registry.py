@@ -73,16 +73,25 @@ def shipped_mapping() -> dict:
     [
         (
             lambda d: d["ladrc"]["x"].update(kpp=1.0),
-            r"ladrc\.x\.kpp: unknown key \(did you mean 'kp'\?\)",
+            r"key 'ladrc\.x\.kpp': unknown key 'kpp' \(did you mean 'kp'\?\); allowed keys are: b0",
         ),
-        (lambda d: d["ladrc"]["x"].pop("kd"), r"ladrc\.x: missing key\(s\) kd"),
-        (lambda d: d.update(extra=1), r"extra: unknown key"),
-        (lambda d: d["limits"]["output"].pop("yaw"), r"limits\.output: missing key\(s\) yaw"),
-        (lambda d: d["network"].update(x={}), r"network\.x: unknown key"),
-        (lambda d: d["pid"]["z"].update(kp="fast"), r"pid\.z\.kp: expected float, got 'fast'"),
-        (lambda d: d["ladrc"]["z"].update(td="yes"), r"ladrc\.z\.td: expected bool"),
+        (lambda d: d["ladrc"]["x"].pop("kd"), r"key 'ladrc\.x\.kd': is required \(a number\)"),
+        (lambda d: d.update(extra=1), r"key 'extra': unknown key 'extra'"),
+        (lambda d: d["limits"]["output"].pop("yaw"), r"key 'limits\.output\.yaw': is required"),
+        (
+            lambda d: d["network"].update(x={}),
+            r"key 'network\.x': unknown key 'x'; allowed keys are: pitch, roll, yaw",
+        ),
+        (
+            lambda d: d["pid"]["z"].update(kp="fast"),
+            r"key 'pid\.z\.kp': got 'fast', expected a number",
+        ),
+        (
+            lambda d: d["ladrc"]["z"].update(td="yes"),
+            r"key 'ladrc\.z\.td': got 'yes', expected true or false",
+        ),
         (lambda d: d["network"]["roll"].update(input_scale=[1.0]), r"network\.roll\.input_scale"),
-        (lambda d: d["adaptation"]["y"].update(kp_min=-1.0), r"adaptation\.y: .*kp_min"),
+        (lambda d: d["adaptation"]["y"].update(kp_min=-1.0), r"key 'adaptation\.y': .*kp_min"),
         (lambda d: d["limits"].update(max_tilt=2.0), r"limits\.max_tilt"),
         (lambda d: d.update(position_decimation=0), r"position_decimation"),
     ],
@@ -100,7 +109,7 @@ def test_bad_file_error_names_the_file(tmp_path: Path) -> None:
     data["pid"]["roll"]["kii"] = 1.0
     path = tmp_path / "broken.yaml"
     path.write_text(yaml.safe_dump(data), encoding="utf-8")
-    with pytest.raises(ValueError, match=r"broken\.yaml: pid\.roll\.kii"):
+    with pytest.raises(ValueError, match=r"broken\.yaml, key 'pid\.roll\.kii': unknown key 'kii'"):
         load_parameter_set(path)
 
 
