@@ -4,9 +4,12 @@ from __future__ import annotations
 
 import json
 
+import pytest
+
 from quadsim.cli.main import main
 
 
+@pytest.mark.slow
 def test_takeoff_line_names_what_a_short_run_misses(tmp_path, capsys):
     # 2.5 s: the pivot lifts off at ~2 s but the climb reference settles at 3.5 s, so
     # "hover within 0.05 m" cannot hold yet: the verdict must say so, as metrics.json does.

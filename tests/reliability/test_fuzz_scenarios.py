@@ -16,6 +16,7 @@ import math
 from pathlib import Path
 from typing import Any
 
+import pytest
 import yaml
 from cli_checks import assert_user_error, run_cli
 from hypothesis import event, given, settings
@@ -83,6 +84,7 @@ def mutants(draw: st.DrawFn) -> dict:
     return doc
 
 
+@pytest.mark.slow
 @settings(max_examples=max(10, 2 * settings.default.max_examples // 3))
 @given(doc=mutants())
 def test_mutated_scenarios_run_to_a_complete_folder_or_exit_2(

@@ -8,6 +8,7 @@ import signal
 from pathlib import Path
 
 import numpy as np
+import pytest
 from cli_checks import start_cli, wait_for
 
 from quadsim.cli.main import main
@@ -51,6 +52,7 @@ SWEEP_SEEDS = 40
 (a 10 s hover case takes about 0.3 s)."""
 
 
+@pytest.mark.slow
 def test_sigint_mid_sweep_keeps_finished_cases_and_resumes(tmp_path: Path) -> None:
     spec = tmp_path / "spec.yaml"
     spec.write_text(

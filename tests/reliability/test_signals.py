@@ -41,6 +41,7 @@ def _alive(pid: int) -> bool:
     return state != "Z"
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
 def test_a_signal_mid_run_keeps_rows_and_seals_the_folder(tmp_path: Path, signum: int) -> None:
     out = tmp_path / "run"
@@ -63,6 +64,7 @@ def test_a_signal_mid_run_keeps_rows_and_seals_the_folder(tmp_path: Path, signum
     assert not list(out.glob("*.partial"))
 
 
+@pytest.mark.slow
 def test_sigterm_mid_sweep_stops_its_workers_and_keeps_finished_cases(tmp_path: Path) -> None:
     spec = tmp_path / "spec.yaml"
     spec.write_text(

@@ -4,9 +4,12 @@ is asserted, only structure and that rates are positive and finite)."""
 import json
 import math
 
+import pytest
+
 from bench.run import CONTROLLERS, main
 
 
+@pytest.mark.slow
 def test_bench_writes_its_json(tmp_path, capsys):
     path = tmp_path / "bench.json"
     assert (

@@ -128,6 +128,7 @@ def test_an_interrupted_sweep_resumes_on_the_cluster(spec, local, scheduler, tmp
     assert (done["reused"], done["ran"]) == (N_CASES, 0)
 
 
+@pytest.mark.slow
 def test_the_command_line_runs_on_a_scheduler_and_on_local_n(spec, local, scheduler, tmp_path):
     for name, value in [("remote", scheduler), ("local", "local:2")]:
         out = tmp_path / name

@@ -32,6 +32,7 @@ def spec(tmp_path: Path) -> Path:
     return path
 
 
+@pytest.mark.slow
 def test_two_workers_give_the_same_table_and_failures_are_recorded(spec, tmp_path):
     one = run_sweep(spec, tmp_path / "w1", workers=1, progress=False)
     two = run_sweep(spec, tmp_path / "w2", workers=2, progress=False)
