@@ -64,3 +64,23 @@ def test_config_loads_without_numba():
             or m.startswith(("controllers.kernel", "quadsim.physics", "quadsim.sim"))
         ]
         assert heavy == []
+
+
+def test_the_cli_contract_covers_every_other_module():
+    """The contract that nothing imports quadsim.cli lists the importers by name; every module
+    of the two packages but the command line itself must be on that list."""
+    import pkgutil
+    import tomllib
+
+    import controllers
+    import quadsim
+
+    config = tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))
+    (contract,) = [
+        c
+        for c in config["tool"]["importlinter"]["contracts"]
+        if c["forbidden_modules"] == ["quadsim.cli"]
+    ]
+    modules = {f"quadsim.{m.name}" for m in pkgutil.iter_modules(quadsim.__path__)}
+    modules -= {"quadsim._data", "quadsim.cli"}
+    assert set(contract["source_modules"]) == modules | {controllers.__name__}
