@@ -128,7 +128,7 @@ from typing import Any
 
 import numpy as np
 
-from controllers.names import CHANNELS
+from controllers.config import CHANNELS
 from controllers.phase import ABORTS, Phase
 from quadsim.config.feet import Feet, model_feet
 from quadsim.errors import NotScorableError
