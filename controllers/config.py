@@ -196,8 +196,9 @@ def load_parameter_set(name_or_path: str | Path) -> ParameterSet:
     """Load a shipped parameter set by name (``"tuned"``) or any YAML file by path.
 
     A string without a path separator or ``.yaml`` suffix is a shipped name. Raises
-    ``ValueError`` for an unknown name (listing the shipped ones) or a bad file (prefixed
-    with the file name), ``FileNotFoundError`` for a missing path.
+    ``ValueError`` for an unknown name (listing the shipped ones) or a bad file (a
+    :class:`~controllers.schema.SchemaError` naming the file), ``FileNotFoundError`` for a
+    missing path.
     """
     text = str(name_or_path)
     if isinstance(name_or_path, Path) or "/" in text or text.endswith((".yaml", ".yml")):

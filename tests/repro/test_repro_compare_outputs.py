@@ -5,10 +5,13 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import pytest
+
 from quadsim.analysis.compare import compare, run_outputs
 from quadsim.analysis.plots import FIGURES
 
 
+@pytest.mark.slow
 def test_comparison_writes_table_csv_metrics_and_plots(tmp_path: Path) -> None:
     controllers = ["ladrc", "pid"]
     result = compare("hover_disturbance", controllers, overrides=["duration=2.5"], out_dir=tmp_path)
