@@ -33,6 +33,11 @@ class Feet:
     """m, the radius of every foot sphere."""
 
     @property
+    def reach(self) -> float:
+        """m, how far the lowest foot point lies below the centre of mass (level)."""
+        return max(self.radius - z for _, _, z in self.centres)
+
+    @property
     def takeoff_foot(self) -> tuple[float, float, float]:
         """``(span, depth, radius)`` of ``controllers.takeoff.TakeoffConfig.foot``: feet at
         ``(+-span, +-span, -depth)``. ValueError for feet not laid out so."""

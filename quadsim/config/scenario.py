@@ -23,6 +23,7 @@ import numpy as np
 from controllers.landing import LandingConfig
 from controllers.vehicle import Layout
 from quadsim.config.aerodynamics import AerodynamicsSpec
+from quadsim.config.feet import model_feet
 from quadsim.config.reference import PIECES, channel_rate, channel_value
 from quadsim.config.registries import DISTURBANCES, FAULTS
 from quadsim.config.schema import (
@@ -66,8 +67,9 @@ MAX_STEPS_PER_CONTROL = 1000
 """Physics steps per control period, ``physics.timestep`` into ``1/controller.rate`` (the
 time tables of one chunk of control periods grow with it)."""
 
-MIN_START_HEIGHT = 0.15
-"""m, lowest ``initial.position`` z off the deck: the feet reach 0.14 m below the COM."""
+MIN_START_HEIGHT = round(model_feet().reach + 0.01, 6)
+"""m, lowest ``initial.position`` z off the deck: 1 cm above the model's feet reach below
+the COM (0.14 m, :func:`quadsim.config.feet.model_feet`)."""
 
 
 @dataclass(frozen=True)
@@ -313,8 +315,8 @@ class Scenario:
         if not self.initial.on_deck and self.initial.position[2] < MIN_START_HEIGHT:
             raise ValueError(
                 f"'initial.position' z = {self.initial.position[2]:g} m starts the vehicle in "
-                f"or below the floor (z = 0); its feet reach 0.14 m below the COM, so start at "
-                f"z >= {MIN_START_HEIGHT:g} m"
+                f"or below the floor (z = 0); its feet reach {model_feet().reach:g} m below the "
+                f"COM, so start at z >= {MIN_START_HEIGHT:g} m"
             )
         control_dt = 1.0 / self.controller.rate
         ratio = control_dt / self.physics.timestep

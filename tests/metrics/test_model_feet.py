@@ -53,3 +53,12 @@ def test_a_model_without_feet_is_refused(tmp_path):
     )
     with pytest.raises(ValueError, match="foot_1' must be a sphere"):
         parse_feet(path)
+
+
+def test_the_lowest_start_clears_the_model_feet():
+    from quadsim.config.scenario import MIN_START_HEIGHT
+
+    model = mujoco.MjModel.from_xml_path(str(models_dir() / "scene.xml"))
+    lowest = max(model.geom(n).size[0] - model.geom(n).pos[2] for n in FOOT_GEOMS)
+    assert model_feet().reach == pytest.approx(lowest, abs=1e-12)
+    assert abs(MIN_START_HEIGHT - (lowest + 0.01)) < 1e-9
