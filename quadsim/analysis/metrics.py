@@ -17,7 +17,8 @@ Per channel (``channels.<name>``)
 ``rmse``, ``iae = int |e| dt``, ``ise = int e^2 dt``, ``itae = int (t - t0) |e| dt``
 (trapezoidal rule over the whole run, ``t0`` the first row's time), ``peak_error``
 (max ``|e|``), ``steady_state_error`` (mean ``e``) and ``steady_state_band`` (max ``|e|``)
-over the last ``steady_window`` seconds.
+over the last ``steady_window`` seconds, ``final_error`` (``e`` at the last row; the
+command line's summary prints it).
 
 ``response`` is ``"step"`` when the reference jumps (or starts away from the output at the
 first row) by at least ``step_threshold`` and then stays constant to the end; the step
@@ -55,21 +56,25 @@ The deck's top-surface centre is at world ``(0, 0, height + heave)`` with attitu
 point; ``deck_pose`` = (heave, roll, pitch)); deck coordinates of the COM are
 ``R^T (p - centre)``. With contact meaning ``deck_contact_force > contact_threshold``:
 
-* ``liftoff_time_s``: start of the contact-free stretch that made the lift-off detector
-  first report ``airborne`` (null if it never did);
+* ``liftoff_time_s``: when the plant's lift-off detector (``airborne``,
+  ``quadsim.physics.kernels.liftoff_update``) first lifted off: the start of the
+  contact-free stretch that made it first report ``airborne`` (null if it never did);
 * ``slip_m``: largest in-plane (deck x, y) displacement of the COM in deck coordinates
   from its first-row value, over the rows before lift-off (all rows without lift-off);
   a pivot on the uphill feet (``takeoff.mode: pivot``) moves the COM without sliding;
 * ``foot_slip_m``: largest in-plane sliding of a foot touching the deck, over the same
-  rows: each foot's centre (:data:`FEET`, body frame, through the ``euler`` column) in
+  rows: each foot's centre (``quadsim.config.feet.model_feet``, the foot spheres of
+  ``models/quadrotor.xml``, body frame, through the ``euler`` column) in
   deck coordinates, minus the rolling of its sphere (``r (dtheta x n)`` per row, ``dtheta``
   the rotation relative to the deck), summed over the rows in which the sphere is within
   :data:`FOOT_CONTACT_M` of the deck plane; the clean criterion uses it;
 * ``drift_m``: largest horizontal distance of the COM from its lift-off position after
   lift-off (null without lift-off);
 * ``abort``: ``"slid"`` or ``"cannot_level"`` when the controller's internal ``phase``
-  (``controllers.takeoff.TakeoffPhase``) ends in an abort, else null;
-* ``recontacts``: rises of the contact after lift-off;
+  (``controllers.phase.Phase``) ends in an abort, else null;
+* ``recontacts``: returns of the detector's ``airborne`` to false after that lift-off
+  (each a touch of the deck; touches closer together than the detector's hold time count
+  once);
 * ``max_tilt_rad``: largest ``arccos(cos(phi) cos(theta))`` from lift-off on;
 * ``time_to_level_s``: from lift-off to the first moment from which ``|phi|, |theta| <
   level_tolerance`` (2 deg) holds for ``hold`` seconds;
@@ -124,8 +129,11 @@ from typing import Any
 import numpy as np
 
 from controllers.config import CHANNELS
-from quadsim.analysis.units import CHANNEL_UNITS
+from controllers.phase import ABORTS, Phase
+from quadsim.config.feet import Feet, model_feet
+from quadsim.errors import NotScorableError
 from quadsim.sim.telemetry import Telemetry
+from quadsim.units import CHANNEL_UNITS
 
 __all__ = [
     "CHANNELS",
@@ -172,6 +180,7 @@ class ChannelMetrics:
     peak_error: float
     steady_state_error: float
     steady_state_band: float
+    final_error: float
     reference_settled_at_s: float
     settling_band: float
     settling_time_s: float | None
@@ -210,14 +219,8 @@ class ControlMetrics:
     saturation_time_per_rotor_s: tuple[float, ...] | None
 
 
-FEET = ((0.15, -0.15, -0.12), (0.15, 0.15, -0.12), (-0.15, 0.15, -0.12), (-0.15, -0.15, -0.12))
-"""m: foot sphere centres in the body frame (``models/quadrotor.xml``)."""
-FOOT_RADIUS_M = 0.02
-"""m: foot sphere radius (``models/quadrotor.xml``)."""
 FOOT_CONTACT_M = 0.002
 """m: a foot sphere this close to the deck plane (or into it) counts as touching."""
-ABORTS = {4: "slid", 5: "cannot_level"}
-"""``phase`` internal values of an aborted take-off (``controllers.takeoff.TakeoffPhase``)."""
 
 CLEAN_MAX_SLIP_M = 0.02
 """m: largest slip on the deck before lift-off of a clean take-off."""
@@ -470,7 +473,7 @@ def compute_metrics(
     """
     time = np.asarray(telemetry["time"], dtype=float)
     if time.shape[0] < 2:
-        raise ValueError(f"metrics need at least two telemetry rows, got {time.shape[0]}")
+        raise NotScorableError(f"metrics need at least two telemetry rows, got {time.shape[0]}")
     bands = _bands(band)
     signals = channel_errors(telemetry)
     channels = {
@@ -592,6 +595,7 @@ def _channel(
         peak_error=float(np.max(abs_err)),
         steady_state_error=float(np.mean(err[tail])),
         steady_state_band=float(np.max(abs_err[tail])),
+        final_error=float(err[-1]),
         reference_settled_at_s=float(time[k_s]),
         settling_band=float(settle_band),
         settling_time_s=settle,
@@ -731,10 +735,11 @@ def _takeoff(
 ) -> TakeoffMetrics:
     n = len(time)
     contact = telemetry["deck_contact_force"] > contact_threshold
-    airborne = np.flatnonzero(telemetry["airborne"])
+    airborne = np.asarray(telemetry["airborne"], dtype=bool)
+    lifted = np.flatnonzero(airborne)
     k_lo: int | None = None
-    if airborne.size:
-        k_air = int(airborne[0])
+    if lifted.size:
+        k_air = int(lifted[0])
         touching = np.flatnonzero(contact[:k_air])
         k_lo = int(touching[-1]) + 1 if touching.size else 0
     on_deck = slice(0, n if k_lo is None else max(k_lo, 1))
@@ -748,7 +753,7 @@ def _takeoff(
     )
     abort = None
     if "phase" in telemetry.internal_names and len(time):
-        abort = ABORTS.get(round(float(telemetry.internal("phase")[-1])))
+        abort = ABORTS.get(Phase.of(telemetry.internal("phase")[-1]))
     if k_lo is None:
         return TakeoffMetrics(
             None,
@@ -764,7 +769,7 @@ def _takeoff(
             abort=abort,
         )
     t_lo = float(time[k_lo])
-    rises = np.flatnonzero(contact[k_lo + 1 :] & ~contact[k_lo:-1])
+    returns = np.flatnonzero(airborne[k_air:-1] & ~airborne[k_air + 1 :])
     euler = telemetry["euler"]
     tilt = np.arccos(np.clip(np.cos(euler[:, 0]) * np.cos(euler[:, 1]), -1.0, 1.0))
     level = (np.abs(euler[:, 0]) < level_tolerance) & (np.abs(euler[:, 1]) < level_tolerance)
@@ -778,7 +783,7 @@ def _takeoff(
     return TakeoffMetrics(
         liftoff_time_s=t_lo,
         slip_m=slip,
-        recontacts=int(rises.size),
+        recontacts=int(returns.size),
         max_tilt_rad=float(np.max(tilt[k_lo:])),
         time_to_level_s=None if t_level is None else t_level - t_lo,
         time_to_hover_s=None if t_hover is None else t_hover - t_lo,
@@ -842,14 +847,20 @@ def _rotation(euler: np.ndarray) -> np.ndarray:
 
 
 def foot_slip(
-    position: np.ndarray, euler: np.ndarray, deck_pose: np.ndarray, deck: DeckFrame
+    position: np.ndarray,
+    euler: np.ndarray,
+    deck_pose: np.ndarray,
+    deck: DeckFrame,
+    feet: Feet | None = None,
 ) -> float:
-    """Largest in-plane sliding of a touching foot on the deck, m (module docstring).
+    """Largest in-plane sliding of a touching foot on the deck, m (module docstring);
+    ``feet`` default to the model's (:func:`quadsim.config.feet.model_feet`).
 
     Rolling is removed: a sphere of radius ``r`` turning by ``dtheta`` (relative to the
     deck, deck frame) on the plane of normal ``n = e3`` moves its centre by ``r (dtheta x
     n)`` without sliding.
     """
+    feet = model_feet() if feet is None else feet
     n = len(position)
     if n < 2:
         return 0.0
@@ -865,12 +876,12 @@ def foot_slip(
         ],
         axis=1,
     )
-    rolling = FOOT_RADIUS_M * np.column_stack([dtheta[:, 1], -dtheta[:, 0]])  # dtheta x e3
+    rolling = feet.radius * np.column_stack([dtheta[:, 1], -dtheta[:, 0]])  # dtheta x e3
     worst = 0.0
-    for foot in FEET:
+    for foot in feet.centres:
         centre = position + np.einsum("nij,j->ni", r_body, np.asarray(foot))
         local = deck_coordinates(centre, deck_pose, deck)
-        touching = local[:, 2] - FOOT_RADIUS_M <= FOOT_CONTACT_M
+        touching = local[:, 2] - feet.radius <= FOOT_CONTACT_M
         both = touching[1:] & touching[:-1]
         slide = np.where(both[:, None], np.diff(local[:, :2], axis=0) - rolling, 0.0)
         path = np.cumsum(slide, axis=0)

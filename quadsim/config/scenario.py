@@ -23,7 +23,9 @@ import numpy as np
 from controllers.settings import LandingConfig
 from controllers.vehicle import Layout
 from quadsim.config.aerodynamics import AerodynamicsSpec
+from quadsim.config.feet import model_feet
 from quadsim.config.reference import PIECES, channel_rate, channel_value
+from quadsim.config.registries import DISTURBANCES, FAULTS
 from quadsim.config.schema import (
     MAX_NESTING,
     check_nesting,
@@ -34,9 +36,7 @@ from quadsim.config.schema import (
     meta,
     parse_yaml,
 )
-from quadsim.disturbances import DISTURBANCES, check_noise_budget
 from quadsim.errors import ConfigError, did_you_mean
-from quadsim.physics.faults import FAULTS
 from quadsim.resources import scenarios_dir
 
 __all__ = [
@@ -67,8 +67,9 @@ MAX_STEPS_PER_CONTROL = 1000
 """Physics steps per control period, ``physics.timestep`` into ``1/controller.rate`` (the
 time tables of one chunk of control periods grow with it)."""
 
-MIN_START_HEIGHT = 0.15
-"""m, lowest ``initial.position`` z off the deck: the feet reach 0.14 m below the COM."""
+MIN_START_HEIGHT = round(model_feet().reach + 0.01, 6)
+"""m, lowest ``initial.position`` z off the deck: 1 cm above the model's feet reach below
+the COM (0.14 m, :func:`quadsim.config.feet.model_feet`)."""
 
 
 @dataclass(frozen=True)
@@ -314,8 +315,8 @@ class Scenario:
         if not self.initial.on_deck and self.initial.position[2] < MIN_START_HEIGHT:
             raise ValueError(
                 f"'initial.position' z = {self.initial.position[2]:g} m starts the vehicle in "
-                f"or below the floor (z = 0); its feet reach 0.14 m below the COM, so start at "
-                f"z >= {MIN_START_HEIGHT:g} m"
+                f"or below the floor (z = 0); its feet reach {model_feet().reach:g} m below the "
+                f"COM, so start at z >= {MIN_START_HEIGHT:g} m"
             )
         control_dt = 1.0 / self.controller.rate
         ratio = control_dt / self.physics.timestep
@@ -338,7 +339,10 @@ class Scenario:
                 f"(2 / controller.rate = {2 * control_dt:g} s); a run needs at least two "
                 "controller updates"
             )
-        check_noise_budget(self.disturbances, self.duration, self.physics.timestep)
+        if self.disturbances:
+            DISTURBANCES.module().check_noise_budget(
+                self.disturbances, self.duration, self.physics.timestep
+            )
         if rows > MAX_ROWS:
             raise ValueError(
                 f"'duration' = {self.duration:g} s at controller.rate = "
