@@ -51,14 +51,17 @@ _SETTLE_WAIT = 4.0
 """s for the viewer to draw at the new time and fade its start-up notifications."""
 
 RECORDING_NAME = "run.rrd"
-CAMERAS = ("track", "chase", "deck", "fixed", "free")
+CAMERAS = ("track", "chase", "deck", "side", "fixed", "free")
 """``quadsim.sinks.video.CAMERAS``, repeated here so the parser needs no MuJoCo import."""
 VIEW_DEFAULTS = {"azimuth": 160.0, "elevation": -28.0, "distance": 4.0}
+CHARTS = ("attitude", "disturbance", "rotors")
+"""``quadsim.sinks.video_charts.CHARTS``, repeated for the same reason."""
 """deg, deg, m: ``VideoOptions``' view defaults, repeated for the same reason."""
 CAMERA_HELP = {
-    "track": "follows vehicle, reference and deck together, all kept in frame (default)",
-    "chase": "behind the vehicle, following its centre of mass",
-    "deck": "fixed in the world, aimed at the deck",
+    "track": "follows the vehicle from a fixed direction, deck in view near it (default)",
+    "chase": "behind the vehicle along its heading, deck in view near it",
+    "deck": "stands off the helipad, turning to follow the vehicle",
+    "side": "level, along the deck's roll axis (the slope of a pivot take-off)",
     "fixed": "still, framing the whole flown path and the deck",
     "free": "orbits the vehicle at a fixed distance",
 }
@@ -95,6 +98,16 @@ def _positive(text: str) -> float:
     return value
 
 
+def _chart_list(text: str) -> tuple[str, ...]:
+    names = tuple(n.strip() for n in text.split(",") if n.strip())
+    unknown = [n for n in names if n not in CHARTS]
+    if unknown:
+        raise argparse.ArgumentTypeError(
+            f"unknown chart {unknown[0]!r}; expected some of {','.join(CHARTS)}"
+        )
+    return names
+
+
 def _add_video_options(parser: argparse.ArgumentParser) -> None:
     from_video = "video (with --video, or 'quadsim render')"
     g = parser.add_argument_group(from_video)
@@ -104,8 +117,8 @@ def _add_video_options(parser: argparse.ArgumentParser) -> None:
         default="track",
         help="view (default track; 'quadsim list' describes each)",
     )
-    g.add_argument("--width", type=int, default=640, help="pixels (even; default 640)")
-    g.add_argument("--height", type=int, default=480, help="pixels (even; default 480)")
+    g.add_argument("--width", type=int, default=1280, help="pixels (even; default 1280)")
+    g.add_argument("--height", type=int, default=720, help="pixels (even; default 720)")
     g.add_argument("--fps", type=_positive, default=30.0, help="frames per second (default 30)")
     g.add_argument(
         "--speed", type=_positive, default=1.0, help="simulated s per video s (default 1)"
@@ -138,11 +151,20 @@ def _add_video_options(parser: argparse.ArgumentParser) -> None:
         default=VIEW_DEFAULTS["distance"],
         help="m from the vehicle of the free camera (default %(default)g)",
     )
-    g.add_argument("--no-overlay", action="store_true", help="no time/status text")
+    g.add_argument("--no-overlay", action="store_true", help="no status text and no charts")
+    g.add_argument(
+        "--charts",
+        type=_chart_list,
+        default=CHARTS,
+        help=f"strip charts on the right, comma-separated from {','.join(CHARTS)} (default all)",
+    )
+    g.add_argument(
+        "--no-charts", dest="charts", action="store_const", const=(), help="no strip charts"
+    )
     g.add_argument(
         "--no-marks",
         action="store_true",
-        help="no thrust/disturbance arrows, reference, trail, helipad or sea colouring",
+        help="the bare physics model: no ship, sea or sky, no arrows, reference, trail or helipad",
     )
 
 
@@ -217,6 +239,7 @@ def _video_options(args: argparse.Namespace) -> VideoOptions:
         t_end=args.t_end,
         shadows=args.shadows,
         overlay=not args.no_overlay,
+        charts=args.charts,
         marks=not args.no_marks,
         azimuth=args.azimuth,
         elevation=args.elevation,

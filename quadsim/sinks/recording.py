@@ -25,9 +25,11 @@ Entities (world frame z up, SI units, radians; rerun quaternions are (x, y, z, w
     A series appears only when the controller recorded it (``Telemetry.internal_names``).
 ``rotors/force``, ``rotors/command``
     Per rotor, N, with the thrust limits in realistic actuator mode.
-``status/state``, ``status/deck_contact_force``
-    Lift-off state and disturbance active (0/1); deck contact force, N. ``deck/pose``
-    (heave, roll, pitch); ``events``: lift-off, touch-downs and disturbance windows as text.
+``status/state``, ``status/deck_contact_force``, ``status/phase``
+    Lift-off state and disturbance active (0/1); deck contact force, N; the recorded flight
+    phase's number (``controllers.phase.Phase``). ``deck/pose`` (heave, roll, pitch);
+    ``events``: each flight phase as it begins (its plain label, as the video's status
+    line), lift-off, touch-downs and disturbance windows as text.
 
 The default blueprint (:func:`default_blueprint`) is embedded in the file: the 3-D view
 large on the left, channel plots in tabs beside it.
@@ -44,6 +46,7 @@ import rerun as rr
 import rerun.blueprint as rrb
 
 from controllers.config import CHANNELS
+from controllers.phase import Phase
 from controllers.vehicle import rotor_positions, spin_directions
 from quadsim.config.scenario import Scenario
 from quadsim.errors import QuadsimError
@@ -238,6 +241,9 @@ def _other_series(telemetry: Telemetry, scenario: Scenario) -> list[_Series]:
         ),
         _Series("deck/pose", ("heave (m)", "roll (rad)", "pitch (rad)"), telemetry["deck_pose"]),
     ]
+    phase = _internal(telemetry, "phase")
+    if phase is not None:
+        out.append(_Series("status/phase", ("flight phase (number)",), phase[:, None]))
     thrust = _internal(telemetry, "thrust")
     if thrust is not None:
         out.append(_Series("rotors/collective", ("collective thrust (N)",), thrust[:, None]))
@@ -252,6 +258,12 @@ def _events(telemetry: Telemetry) -> tuple[np.ndarray, list[str]]:
     for i in np.flatnonzero(np.diff(airborne)):
         times.append(float(time[i + 1]))
         texts.append("lift-off" if airborne[i + 1] else "touch-down")
+    phase = _internal(telemetry, "phase")
+    if phase is not None and phase.size:
+        number = np.rint(phase).astype(int)
+        for i in [0, *(np.flatnonzero(np.diff(number)) + 1)]:
+            times.append(float(time[i]))
+            texts.append(f"phase: {Phase.of(number[i]).label}")
     peak = np.linalg.norm(telemetry["disturbance_force"], axis=1)
     for start, end in disturbance_windows(telemetry):
         inside = (time >= start) & (time < (np.inf if end is None else end))
@@ -298,6 +310,7 @@ def default_blueprint(telemetry: Telemetry) -> rrb.Blueprint:
         rrb.TimeSeriesView(origin="rotors/command", name="rotor command (N)"),
         rrb.TimeSeriesView(origin="status/state", name="airborne, disturbance active"),
         rrb.TimeSeriesView(origin="status/deck_contact_force", name="deck contact force (N)"),
+        rrb.TimeSeriesView(origin="status/phase", name="flight phase (number)"),
         rrb.TimeSeriesView(origin="deck/pose", name="deck pose"),
         name="rotors & status",
     )

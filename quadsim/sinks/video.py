@@ -6,9 +6,12 @@ the bodies, and MuJoCo's offscreen ``mujoco.Renderer`` draws the frame. A frame 
 shows exactly the state the physics had at that row: rendering during a run and replaying
 its telemetry afterwards give the same pixels (tests/sinks/test_video.py).
 
-Each frame also carries marks that exist only in the picture (:mod:`quadsim.sinks.video_marks`:
-thrust arrows, the disturbance arrow with its name, the reference point, a trail, helipad
-markings and a sea surface), appended to MuJoCo's ``mjvScene`` after ``update_scene``.
+Each frame also carries what exists only in the picture, appended to MuJoCo's ``mjvScene``
+after ``update_scene``: the world (:mod:`quadsim.sinks.video_world`: the ship carrying the
+deck, a moving sea, sky and sun) and the marks (:mod:`quadsim.sinks.video_marks`: thrust
+arrows, the disturbance arrow with its name, the reference point, a trail, helipad markings).
+Strip charts (:mod:`quadsim.sinks.video_charts`) and the status text (the recorded flight
+phase, :func:`status`) are drawn into the image.
 
 Speed on CPU-only machines is set by software OpenGL (Mesa llvmpipe). Shadows are on by
 default with a hardware OpenGL driver and off with a CPU rasteriser (``--shadows`` forces
@@ -19,10 +22,14 @@ measured frame rates.
 
 Cameras
 -------
-``track``  (default) follows the vehicle, its reference and the deck together, keeping all
-           in frame (:mod:`quadsim.sinks.video_camera`);
-``chase``  the model's ``chase`` camera: behind the vehicle, following its centre of mass;
-``deck``   the model's ``deck`` camera: fixed in the world, aimed at the deck;
+``track``, ``chase``, ``deck`` and ``side`` are composed (:mod:`quadsim.sinks.video_camera`):
+the vehicle on a rule-of-thirds point, always in frame, the deck in view while on, near,
+leaving or approaching it, smoothed over the whole run:
+
+``track``  (default) from a fixed azimuth and elevation;
+``chase``  behind the vehicle along its heading, slightly above;
+``deck``   standing off the helipad's stern corner, turning to follow the vehicle;
+``side``   level, along the deck's roll axis (the slope of a pivot take-off);
 ``fixed``  a still camera framing the whole flown path and the deck;
 ``free``   an orbit camera tracking the vehicle at ``azimuth``/``elevation``/``distance``.
 """
@@ -42,34 +49,52 @@ import numpy as np
 from PIL import Image, ImageDraw, ImageFont
 from tqdm import tqdm
 
+from controllers.phase import Phase
 from quadsim.config.scenario import Scenario
 from quadsim.errors import ConfigError
 from quadsim.physics.from_scenario import scenario_world
 from quadsim.physics.world import World
 from quadsim.sim.telemetry import Telemetry
-from quadsim.sinks import gl, video_marks
-from quadsim.sinks.video_camera import VEHICLE_RADIUS, track_camera
+from quadsim.sinks import gl, video_charts, video_marks, video_world
+from quadsim.sinks.video_camera import (
+    CameraPath,
+    Frame,
+    camera_path,
+    deck_needed,
+)
 
 __all__ = [
     "CAMERAS",
     "CRF",
+    "HD",
     "SHADOW_SIZE",
     "FrameRenderer",
     "VideoOptions",
+    "camera_plan",
     "frame_rows",
+    "overlay_box",
     "render_frames",
     "render_still",
     "render_video",
+    "status",
     "status_lines",
     "write_state",
 ]
 
-CAMERAS = ("track", "chase", "deck", "fixed", "free")
+CAMERAS = ("track", "chase", "deck", "side", "fixed", "free")
+COMPOSED = ("track", "chase", "deck", "side")
+"""Cameras whose path :func:`camera_plan` composes (:mod:`quadsim.sinks.video_camera`)."""
 """Camera names accepted by :class:`VideoOptions` (module docstring)."""
 
 SHADOW_SIZE = 1024
 """Shadow-map texture size, pixels: 1024 draws crisp shadows of the airframe at the framed
 distances and renders about 25 % faster than the model's 2048 in software OpenGL."""
+
+MAX_GEOM = 6000
+"""Scene geoms per frame: the model's, the sea mesh (about 2200 triangles), ship and marks."""
+
+HD = (1280, 720)
+"""Width and height, pixels, of ``quadsim render`` and ``--video`` unless asked otherwise."""
 
 CRF = 18
 """H.264 constant rate factor of the MP4 (lower: higher bitrate; 23 is libx264's default)."""
@@ -84,7 +109,9 @@ class VideoOptions:
     camera:
         One of :data:`CAMERAS`.
     width, height:
-        Frame size, pixels; even (H.264 with 4:2:0 chroma needs even sizes).
+        Frame size, pixels; even (H.264 with 4:2:0 chroma needs even sizes). The command
+        line's default is :data:`HD`; 640 x 480 here keeps the environments' ``rgb_array``
+        frames small.
     fps:
         Video frames per second.
     speed:
@@ -96,11 +123,14 @@ class VideoOptions:
         OpenGL driver, off with a CPU rasteriser such as Mesa's llvmpipe, where shadows
         halve the frame rate to well under 20 frames/s at 640x480 (docs/video.md).
     marks:
-        Draw the marks of :mod:`quadsim.sinks.video_marks` and the sea and deck colours.
+        Draw the world (ship, moving sea, sky: :mod:`quadsim.sinks.video_world`) and the
+        marks of :mod:`quadsim.sinks.video_marks`; False: the bare physics model.
     multisample:
         Keep the model's offscreen multisampling (``offsamples``) instead of 0.
     overlay:
-        Draw simulated time and status (on deck / airborne, disturbance) top left.
+        Draw the flight phase, simulated time and active disturbance top left.
+    charts:
+        Strip charts drawn on the right (names from ``video_charts.CHARTS``); () for none.
     azimuth, elevation, distance:
         deg, deg, m: view direction of the ``track``, ``free`` and ``fixed`` cameras
         (``distance`` only for ``free``; ``track`` and ``fixed`` fit what they frame).
@@ -118,6 +148,7 @@ class VideoOptions:
     marks: bool = True
     multisample: bool = False
     overlay: bool = True
+    charts: tuple[str, ...] = video_charts.CHARTS
     azimuth: float = 160.0
     elevation: float = -28.0
     distance: float = 4.0
@@ -139,6 +170,11 @@ class VideoOptions:
             raise ConfigError(
                 f"video view must have a finite azimuth and -90 < elevation < 90 deg, got "
                 f"azimuth {self.azimuth}, elevation {self.elevation}"
+            )
+        unknown = [c for c in self.charts if c not in video_charts.CHARTS]
+        if unknown:
+            raise ConfigError(
+                f"unknown chart '{unknown[0]}'; expected some of {list(video_charts.CHARTS)}"
             )
         if self.t_start < 0.0 or (self.t_end is not None and self.t_end < self.t_start):
             raise ConfigError(
@@ -176,15 +212,27 @@ def write_state(world: World, telemetry: Telemetry, row: int) -> None:
     mujoco.mj_forward(world.model, world.data)
 
 
-def status_lines(columns: Mapping[str, np.ndarray], row: int) -> list[str]:
-    """Overlay text for telemetry row ``row``: simulated time, lift-off state, active
-    disturbance. ``columns``: telemetry columns by name (``Telemetry.columns``)."""
+def status(telemetry: Telemetry | Mapping[str, np.ndarray], row: int) -> str:
+    """What the vehicle is doing at row ``row``: the recorded flight phase's label
+    (``Phase.of(phase).label``); without a recorded phase, whether it is airborne.
+    ``telemetry``: a run's, or columns by name (a ``phase`` column optional)."""
+    if isinstance(telemetry, Telemetry):
+        phase = telemetry.internal("phase") if "phase" in telemetry.internal_names else None
+        airborne = telemetry["airborne"]
+    else:
+        phase, airborne = telemetry.get("phase"), telemetry["airborne"]
+    if phase is not None:
+        return Phase.of(phase[row]).label
+    return "airborne" if airborne[row] else "on the ground or deck"
+
+
+def status_lines(telemetry: Telemetry | Mapping[str, np.ndarray], row: int) -> list[str]:
+    """Overlay text for row ``row``: :func:`status`, simulated time and the active
+    disturbance (``telemetry`` as for :func:`status`)."""
+    columns = telemetry.columns if isinstance(telemetry, Telemetry) else telemetry
     force = columns["disturbance_force"][row]
     torque = columns["disturbance_torque"][row]
-    lines = [
-        f"t = {columns['time'][row]:7.3f} s",
-        "airborne" if columns["airborne"][row] else "on deck / not lifted off",
-    ]
+    lines = [status(telemetry, row), f"t = {columns['time'][row]:6.2f} s"]
     if np.any(force != 0.0) or np.any(torque != 0.0):
         f, tau = np.linalg.norm(force), np.linalg.norm(torque)
         lines.append(f"disturbance |F| = {f:.2f} N, |T| = {tau:.2f} N m")
@@ -228,7 +276,7 @@ class FrameRenderer:
         vis.quality.shadowsize = SHADOW_SIZE
         self.options = options
         self.camera = camera
-        self._renderer = mujoco.Renderer(model, options.height, options.width)
+        self._renderer = mujoco.Renderer(model, options.height, options.width, max_geom=MAX_GEOM)
         shadows = options.shadows
         if shadows is None:
             shadows = gl.software_renderer() is None
@@ -237,7 +285,8 @@ class FrameRenderer:
         flags = self._renderer.scene.flags
         flags[mujoco.mjtRndFlag.mjRND_SHADOW] = shadows
         flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = options.reflections
-        self._font = _font(options.height)
+        flags[mujoco.mjtRndFlag.mjRND_FOG] = options.marks
+        self._room = 1.0 - video_charts.CHART_WIDTH if options.charts else 1.0
 
     @property
     def scene(self) -> mujoco.MjvScene:
@@ -245,15 +294,26 @@ class FrameRenderer:
         return self._renderer.scene
 
     def frame(
-        self, data: mujoco.MjData, lines: list[str], marks: Sequence[video_marks.Mark] = ()
+        self,
+        data: mujoco.MjData,
+        lines: list[str],
+        marks: Sequence[video_marks.Mark] = (),
+        *,
+        camera: mujoco.MjvCamera | None = None,
+        world: Callable[[mujoco.MjvScene], None] | None = None,
     ) -> np.ndarray:
         """Render ``data`` (positions already computed by ``mj_forward``) with ``marks``
-        added to the scene and the overlay ``lines``; returns (height, width, 3) uint8 RGB."""
-        self._renderer.update_scene(data, camera=self.camera)
+        added to the scene and the overlay ``lines``; returns (height, width, 3) uint8 RGB.
+
+        ``camera``: this frame's camera instead of the renderer's; ``world``: called with
+        the scene before the marks are added (the ship and the sea)."""
+        self._renderer.update_scene(data, camera=self.camera if camera is None else camera)
+        if world is not None:
+            world(self._renderer.scene)
         video_marks.add_marks(self._renderer.scene, marks)
         image = self._renderer.render()
         if self.options.overlay and lines:
-            image = _draw_overlay(image, lines, self._font)
+            image = _draw_overlay(image, lines, self._room)
         return image
 
     def close(self) -> None:
@@ -267,46 +327,111 @@ class FrameRenderer:
         self.close()
 
 
-def _font(height: int) -> ImageFont.ImageFont | ImageFont.FreeTypeFont:
-    size = max(10, height // 32)
+def _font(size: int) -> ImageFont.ImageFont | ImageFont.FreeTypeFont:
     try:
         return ImageFont.load_default(size=size)
     except (TypeError, ValueError, OSError):
         return ImageFont.load_default()
 
 
-def _draw_overlay(
-    image: np.ndarray, lines: list[str], font: ImageFont.ImageFont | ImageFont.FreeTypeFont
-) -> np.ndarray:
+def overlay_box(
+    lines: list[str], width: int, height: int, room: float = 1.0
+) -> tuple[int, tuple[int, int, int, int]]:
+    """Font size and box (left, top, right, bottom) of the status text in a frame of
+    ``width`` x ``height`` pixels: ``height / 32`` pixels high, smaller where the widest
+    line would not fit in ``room`` (a fraction) of the width; the box lies in the frame."""
+    text = "\n".join(lines)
+    margin = max(4, height // 80)
+    probe = ImageDraw.Draw(Image.new("RGB", (1, 1)))
+    size = max(10, height // 32)
+    while True:
+        *_, right, bottom = probe.multiline_textbbox(
+            (margin, margin), text, font=_font(size), spacing=2
+        )
+        if (right + margin <= room * width and bottom + margin <= height) or size <= 4:
+            break
+        size -= 1
+    return size, (0, 0, min(width, right + margin), min(height, bottom + margin))
+
+
+def _draw_overlay(image: np.ndarray, lines: list[str], room: float) -> np.ndarray:
     """Draw ``lines`` in white on a dark box in the top-left corner (only that region is
     converted to PIL, which keeps the overlay cheap)."""
-    text = "\n".join(lines)
+    size, (_, _, w, h) = overlay_box(lines, image.shape[1], image.shape[0], room)
     margin = max(4, image.shape[0] // 80)
-    probe = ImageDraw.Draw(Image.new("RGB", (1, 1)))
-    *_, right, bottom = probe.multiline_textbbox((margin, margin), text, font=font, spacing=2)
-    w = min(image.shape[1], right + margin)
-    h = min(image.shape[0], bottom + margin)
     region = Image.fromarray(image[:h, :w])
     dark = Image.new("RGB", region.size, (0, 0, 0))
     region = Image.blend(region, dark, 0.6)
     ImageDraw.Draw(region).multiline_text(
-        (margin, margin), text, font=font, fill=(255, 255, 255), spacing=2
+        (margin, margin), "\n".join(lines), font=_font(size), fill=(255, 255, 255), spacing=2
     )
     out = image.copy()
     out[:h, :w] = np.asarray(region)
     return out
 
 
-def _camera(
-    world: World, telemetry: Telemetry, rows: np.ndarray, options: VideoOptions
-) -> int | str | mujoco.MjvCamera:
-    if options.camera in ("chase", "deck"):
-        return options.camera
+def _deck_frames(
+    world: World, telemetry: Telemetry, rows: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Deck top-surface centre (n, 3) and rotation (n, 3, 3) at each of ``rows``."""
+    deck = world.model.body("deck").id
+    centres, rotations = np.empty((rows.size, 3)), np.empty((rows.size, 3, 3))
+    for k, row in enumerate(rows):
+        world.set_deck_state(telemetry["deck_pose"][int(row)], np.zeros(3))
+        mujoco.mj_kinematics(world.model, world.data)
+        centres[k] = world.data.xpos[deck]
+        rotations[k] = world.data.xmat[deck].reshape(3, 3)
+    return centres, rotations
+
+
+def clear_frame(options: VideoOptions) -> Frame:
+    """The part of the picture, in normalised image coordinates, that the strip charts
+    and the status text leave clear: where the composed cameras keep the vehicle."""
+    right = 0.92
+    if options.overlay and options.charts:
+        right = 1.0 - 2.0 * video_charts.CHART_WIDTH - 0.06
+    return Frame(right=right)
+
+
+def camera_plan(
+    world: World, telemetry: Telemetry, rows: np.ndarray, scenario: Scenario, options: VideoOptions
+) -> CameraPath | int | str | mujoco.MjvCamera:
+    """The camera of every frame of ``rows``: a :class:`CameraPath` for the composed
+    cameras, one camera for ``fixed`` and ``free`` (module docstring)."""
+    if options.camera in COMPOSED:
+        position = telemetry["position"][rows]
+        q = telemetry["quaternion"][rows]
+        w, x, y, z = q.T
+        yaw = np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+        corners = centres = None
+        clearance = np.full(rows.size, np.inf)
+        deck_camera = np.array([3.2, -3.2, 2.4])
+        if scenario.deck.enabled:
+            centres, rotations = _deck_frames(world, telemetry, rows)
+            sx, sy = scenario.deck.size
+            local = np.array([[a * sx / 2, b * sy / 2, 0.0] for a in (-1, 1) for b in (-1, 1)])
+            corners = centres[:, None, :] + np.einsum("nij,kj->nki", rotations, local)
+            clearance = position[:, 2] - centres[:, 2]
+            deck_camera = np.array([1.6 * sx, -1.6 * sy, scenario.deck.height + 0.95 * sx])
+        phase = telemetry.internal("phase")[rows] if "phase" in telemetry.internal_names else None
+        return camera_path(
+            options.camera,
+            position=position,
+            yaw=yaw,
+            deck_centre=centres,
+            deck_corners=corners,
+            needed=deck_needed(phase, telemetry["airborne"][rows], clearance),
+            dt=options.speed / options.fps,
+            fovy=float(world.model.vis.global_.fovy),
+            aspect=options.width / options.height,
+            box=clear_frame(options),
+            azimuth=options.azimuth,
+            elevation=options.elevation,
+            deck_camera=deck_camera,
+        )
     if options.camera == "fixed":
         return _fixed_camera(world.model, telemetry, rows, options)
     camera = mujoco.MjvCamera()
-    if options.camera == "track":
-        return camera  # aimed at every frame by _aim
     camera.type = mujoco.mjtCamera.mjCAMERA_TRACKING
     camera.trackbodyid = world.model.body("quadrotor").id
     camera.distance = options.distance
@@ -315,31 +440,48 @@ def _camera(
     return camera
 
 
-def _aim(
-    camera: mujoco.MjvCamera,
-    world: World,
-    telemetry: Telemetry,
-    row: int,
-    scenario: Scenario,
-    options: VideoOptions,
-) -> None:
-    """Aim the ``track`` camera at row ``row``'s vehicle, reference and deck (after
-    :func:`write_state`, which has placed the deck)."""
-    spheres = [
-        (telemetry["position"][row], VEHICLE_RADIUS),
-        (telemetry["reference_position"][row], 0.2),
-    ]
-    if scenario.deck.enabled:
-        half_diagonal = math.hypot(*scenario.deck.size) / 2.0
-        spheres.append((world.data.xpos[world.model.body("deck").id], half_diagonal))
-    track_camera(
-        camera,
-        spheres,
-        fovy_deg=float(world.model.vis.global_.fovy),
-        aspect=options.width / options.height,
-        azimuth=options.azimuth,
-        elevation=options.elevation,
-    )
+class _World:
+    """The ship and the sea of one run, added to each frame's scene."""
+
+    def __init__(self, world: World, scenario: Scenario):
+        self._deck = world.model.body("deck").id if scenario.deck.enabled else None
+        level = video_world.sea_level(scenario)
+        self._ship = (
+            video_world.ship(scenario.deck.size, scenario.deck.height - level)
+            if scenario.deck.enabled
+            else []
+        )
+        self.sea = video_world.SeaMesh(video_world.sea_state(scenario), level=level)
+        self._caps = video_marks.whitecaps()
+        self._data = world.data
+        self.t = 0.0
+        world.model.geom_rgba[world.model.geom("floor").id, 3] = 0.0  # the sea mesh is the sea
+
+    def marks(self) -> list[video_marks.Mark]:
+        """The ship at the deck's pose now and whitecaps riding the sea at time ``t``."""
+        out: list[video_marks.Mark] = []
+        if self._deck is not None:
+            centre = self._data.xpos[self._deck]
+            rot = self._data.xmat[self._deck].reshape(3, 3)
+            for kind, size, pos, mat, rgba in video_world.place(self._ship, centre, rot):
+                out.append(video_marks.Shape(kind, size, pos, mat, rgba))
+        caps = self._caps
+        x = np.array([c.pos[0] for c in caps])
+        y = np.array([c.pos[1] for c in caps])
+        z = self.sea.sea.height(x, y, self.t)
+        level = self.sea.level
+        crest = max(self.sea.sea.crest, 1e-9)
+        for cap, h in zip(caps, z, strict=True):
+            alpha = float(np.clip((h / crest - 0.1) * 2.0, 0.0, 0.8))
+            if alpha > 0.05:
+                pos = np.array([cap.pos[0], cap.pos[1], level + h + 0.04])
+                out.append(
+                    video_marks.Shape(cap.kind, cap.size, pos, cap.mat, (*cap.rgba[:3], alpha))
+                )
+        return out
+
+    def __call__(self, scene: mujoco.MjvScene) -> None:
+        self.sea.add(scene, self.t)
 
 
 def render_frames(
@@ -356,18 +498,48 @@ def render_frames(
     """
     rows = frame_rows(telemetry["time"], options)
     world = scenario_world(scenario)
+    plan = camera_plan(world, telemetry, rows, scenario, options)
     marks = video_marks.FrameMarks(world.model, telemetry, scenario) if options.marks else None
+    surroundings = None
     if options.marks:
         video_marks.dress_model(world.model)
-    camera = _camera(world, telemetry, rows, options)
+        video_world.dress_sky(world.model)
+        surroundings = _World(world, scenario)
+    charts = None
+    time = telemetry["time"]
+    t0, t1 = float(time[rows[0]]), float(time[rows[-1]])
+    if t1 <= t0:  # a still: the whole run
+        t0, t1 = float(time[0]), float(time[-1])
+    if options.charts and options.overlay:
+        samples = frame_rows(
+            time,
+            dataclasses.replace(
+                options, t_start=t0, t_end=t1, fps=1.0, speed=max(t1 - t0, 1e-9) / 400.0
+            ),
+        )
+        charts = video_charts.StripCharts(
+            video_charts.charts_from_telemetry(telemetry, scenario, options.charts, samples),
+            options.width,
+            options.height,
+        )
+    camera = mujoco.MjvCamera() if isinstance(plan, CameraPath) else plan
     with FrameRenderer(world.model, options, camera) as renderer:
-        for row in rows:
+        for k, row in enumerate(rows):
             row = int(row)
             write_state(world, telemetry, row)
-            if options.camera == "track":
-                _aim(camera, world, telemetry, row, scenario, options)
-            extra = marks.marks(world.data, row) if marks is not None else []
-            frame = renderer.frame(world.data, status_lines(telemetry.columns, row), extra)
+            if isinstance(plan, CameraPath):
+                plan.camera(k, camera)
+            extra: list[video_marks.Mark] = []
+            if surroundings is not None:
+                surroundings.t = float(telemetry["time"][row])
+                extra += surroundings.marks()
+            if marks is not None:
+                extra += marks.marks(world.data, row)
+            frame = renderer.frame(
+                world.data, status_lines(telemetry, row), extra, world=surroundings
+            )
+            if charts is not None:
+                frame = charts.draw(frame, (float(time[row]) - t0) / max(t1 - t0, 1e-9))
             if on_scene is not None:
                 on_scene(renderer.scene)
             yield frame

@@ -52,8 +52,8 @@ __all__ = [
 
 THRUST_SCALE = 0.05
 """m of arrow per N of rotor thrust (hover, 4.9 N: 0.25 m)."""
-DISTURBANCE_SCALE = 0.3
-"""m of arrow per N of disturbance force (a 3 N gust: 0.9 m)."""
+DISTURBANCE_SCALE = 0.8
+"""m of arrow per N of disturbance force (a 1 N gust: 0.8 m)."""
 TRAIL_SECONDS = 3.0
 """s of flown path drawn behind the vehicle."""
 TRAIL_POINTS = 60
@@ -151,15 +151,15 @@ def disturbance_arrow(
 ) -> list[Mark]:
     """The disturbance force as an arrow from the centre of mass, ``scale`` m per N, and a
     small ball at its tip labelled with ``names`` and the magnitude (a label is drawn from
-    its geom's centre, so on the tip it does not hide the arrow); none when the force is
-    zero."""
+    its geom's centre, so on the tip it does not hide the arrow); none below 0.05 N, where
+    the arrow would be a dot under its label."""
     magnitude = float(np.linalg.norm(force))
-    if magnitude < 1e-9:
+    if magnitude < 0.05:
         return []
     label = f"{' + '.join(names) or 'disturbance'} {magnitude:.1f} N"
     end = com + scale * np.asarray(force, dtype=float)
     return [
-        Connector(mujoco.mjtGeom.mjGEOM_ARROW, 0.03, com, end, _DISTURBANCE_RGBA),
+        Connector(mujoco.mjtGeom.mjGEOM_ARROW, 0.02, com, end, _DISTURBANCE_RGBA),
         Shape(
             mujoco.mjtGeom.mjGEOM_SPHERE,
             (0.02, 0.02, 0.02),

@@ -25,6 +25,7 @@ from quadsim.sinks.outputs import write_run
 from quadsim.sinks.video import (
     FrameRenderer,
     VideoOptions,
+    camera_plan,
     frame_rows,
     render_frames,
     render_video,
@@ -135,16 +136,20 @@ def test_replay_gives_the_same_frames_as_rendering_during_the_run(
     tmp_path: Path, constant_thrust
 ) -> None:
     scenario, document = load_scenario(_document(0.5))
-    options = VideoOptions(camera="chase", marks=False, **SMALL)
+    options = VideoOptions(camera="chase", marks=False, charts=(), **SMALL)
     rows = frame_rows(np.arange(500) * 1e-3, options)
     controller = as_step_controller(constant_thrust([1.02] * 4), 1)
     loop = Loop([scenario], controller)
     snapshots = _film(loop, controller, rows)
     result = loop.results()[0]
     assert sorted(snapshots) == list(rows)
+    # The composed camera is planned from the whole telemetry, known once the run is over.
+    plan = camera_plan(loop.world, result.telemetry, rows, scenario, options)
     renderer = FrameRenderer(loop.world.model, options, options.camera)
-    columns = result.telemetry.columns
-    live = {k: renderer.frame(d, status_lines(columns, k)) for k, d in snapshots.items()}
+    live = {
+        int(k): renderer.frame(d, status_lines(result.telemetry, k), camera=plan.camera(i))
+        for i, (k, d) in enumerate(sorted(snapshots.items()))
+    }
     renderer.close()
     write_run(result, document, tmp_path)
     telemetry, scenario = load_run(tmp_path)
@@ -171,7 +176,7 @@ def test_render_writes_a_png_still(run_dir: Path, tmp_path: Path) -> None:
     assert run_command(args) == 0
     from PIL import Image
 
-    assert Image.open(out).size == (640, 480)
+    assert Image.open(out).size == (1280, 720)
 
 
 def test_osmesa_fallback_when_egl_is_missing() -> None:

@@ -64,8 +64,8 @@ def _deck_centres(telemetry, scenario) -> np.ndarray:
     return np.column_stack([0.0 * heave, 0.0 * heave, scenario.deck.height + heave])
 
 
-def _visibility(telemetry, scenario, camera: str) -> tuple[list[bool], list[bool]]:
-    options = VideoOptions(camera=camera, **OPTIONS)
+def _visibility(telemetry, scenario, camera: str, **view) -> tuple[list[bool], list[bool]]:
+    options = VideoOptions(camera=camera, **OPTIONS, **view)
     scenes: list[tuple[bool, bool]] = []
     rows = iter(frame_rows(telemetry["time"], options))
     deck = _deck_centres(telemetry, scenario)
@@ -95,10 +95,11 @@ def test_track_camera_keeps_vehicle_and_deck_in_frame(drifting) -> None:
     assert all(deck), f"deck out of frame at frames {np.flatnonzero(~np.array(deck))}"
 
 
-def test_chase_camera_loses_the_deck_on_the_same_run(drifting) -> None:
-    """The frustum check can fail: the model's chase camera leaves the deck behind."""
+def test_a_close_free_camera_loses_the_deck_on_the_same_run(drifting) -> None:
+    """The frustum check can fail: an orbit 1.5 m from the vehicle, looking
+    downwind, leaves the deck behind."""
     telemetry, scenario = drifting
-    vehicle, deck = _visibility(telemetry, scenario, "chase")
+    vehicle, deck = _visibility(telemetry, scenario, "free", distance=1.5, azimuth=20.0)
     assert all(vehicle)
     assert not all(deck)
 
