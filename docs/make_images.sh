@@ -23,6 +23,27 @@ mkdir -p "$images"
 "$quadsim" render "$run" --still 2.4 --width 960 --height 540 --overwrite \
     --out "$images/takeoff.png"
 cp "$run/plots/fig7_attitude.png" "$images/attitude.png"
+
+# the video's world (ship, sea, sky) during the pivot on the tilted deck, from the side camera
+"$quadsim" render "$run" --still 1.5 --camera side --width 960 --height 540 --overwrite \
+    --out "$images/video_world.png"
+# six frames of the main job's video (default camera, charts), tiled 3 x 2
+strip=$(mktemp -d)
+for t in 0.5 1.3 2.15 3 5 11.5; do
+    "$quadsim" render "$run" --still "$t" --overwrite --out "$strip/$t.png" --quiet
+done
+"$python" - "$images/video_strip.png" "$strip"/{0.5,1.3,2.15,3,5,11.5}.png <<'PY'
+import sys
+
+from PIL import Image
+
+tiles = [Image.open(p).convert("RGB").resize((640, 360), Image.LANCZOS) for p in sys.argv[2:]]
+strip = Image.new("RGB", (3 * 640, 2 * 360))
+for k, tile in enumerate(tiles):
+    strip.paste(tile, (640 * (k % 3), 360 * (k // 3)))
+strip.quantize(colors=192, method=Image.Quantize.MEDIANCUT).save(sys.argv[1], optimize=True)
+PY
+rm -r "$strip"
 cp "$run/plots/fig5_trajectory_3d.png" "$images/trajectory_3d.png"
 
 "$quadsim" scenario offshore_deck --quiet --overwrite --out "$offshore"

@@ -65,12 +65,14 @@ from quadsim.sinks.video_camera import (
 
 __all__ = [
     "CAMERAS",
+    "COMPOSED",
     "CRF",
     "HD",
     "SHADOW_SIZE",
     "FrameRenderer",
     "VideoOptions",
     "camera_plan",
+    "clear_frame",
     "frame_rows",
     "overlay_box",
     "render_frames",
@@ -78,6 +80,7 @@ __all__ = [
     "render_video",
     "status",
     "status_lines",
+    "still_frame",
     "write_state",
 ]
 
@@ -490,11 +493,13 @@ def render_frames(
     options: VideoOptions = VideoOptions(),
     *,
     on_scene: Callable[[mujoco.MjvScene], None] | None = None,
+    frames: Sequence[int] | None = None,
 ) -> Iterator[np.ndarray]:
     """Yield the video's frames, (height, width, 3) uint8, one per :func:`frame_rows` entry.
 
     ``on_scene``: called with each frame's ``mjvScene`` (camera and geoms, marks included)
-    right after it is drawn, e.g. to check what the camera saw.
+    right after it is drawn, e.g. to check what the camera saw. ``frames``: draw only these
+    frame indices (the cameras and charts are still those of the whole video).
     """
     rows = frame_rows(telemetry["time"], options)
     world = scenario_world(scenario)
@@ -521,11 +526,12 @@ def render_frames(
             video_charts.charts_from_telemetry(telemetry, scenario, options.charts, samples),
             options.width,
             options.height,
+            span=(t0, t1),
         )
     camera = mujoco.MjvCamera() if isinstance(plan, CameraPath) else plan
     with FrameRenderer(world.model, options, camera) as renderer:
-        for k, row in enumerate(rows):
-            row = int(row)
+        for k in range(rows.size) if frames is None else frames:
+            row = int(rows[k])
             write_state(world, telemetry, row)
             if isinstance(plan, CameraPath):
                 plan.camera(k, camera)
@@ -548,10 +554,22 @@ def render_frames(
 def render_still(
     telemetry: Telemetry, scenario: Scenario, path: Path, options: VideoOptions = VideoOptions()
 ) -> Path:
-    """Write the frame at ``options.t_start`` as a PNG at ``path``."""
-    single = dataclasses.replace(options, t_end=options.t_start)
-    Image.fromarray(next(iter(render_frames(telemetry, scenario, single)))).save(path)
+    """Write the frame at ``options.t_start`` as a PNG at ``path``: the frame a video of the
+    whole run would show at that time (cameras and charts planned over the whole run)."""
+    Image.fromarray(still_frame(telemetry, scenario, options.t_start, options)).save(path)
     return path
+
+
+def still_frame(
+    telemetry: Telemetry, scenario: Scenario, t: float, options: VideoOptions = VideoOptions()
+) -> np.ndarray:
+    """The frame at simulated time ``t`` of a video of the whole run made with ``options``
+    (its frames shifted in time so that one falls on ``t``)."""
+    step = options.speed / options.fps
+    t = min(max(t, 0.0), float(telemetry["time"][-1]))
+    whole = dataclasses.replace(options, t_start=t - step * math.floor(t / step + 1e-9), t_end=None)
+    k = round((t - whole.t_start) / step)
+    return next(iter(render_frames(telemetry, scenario, whole, frames=[k])))
 
 
 def render_video(

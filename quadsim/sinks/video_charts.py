@@ -120,11 +120,19 @@ class StripCharts:
     """The chart column of a video at ``width`` x ``height`` pixels.
 
     ``charts``: what to draw (:func:`charts_from_telemetry`), every line sampled at the same
-    evenly spaced times. :attr:`left` is the column's left edge, px.
+    evenly spaced times; ``span`` (s): the time axis, named in each title. :attr:`left` is
+    the column's left edge, px.
     """
 
-    def __init__(self, charts: Sequence[Chart], width: int, height: int):
+    def __init__(
+        self,
+        charts: Sequence[Chart],
+        width: int,
+        height: int,
+        span: tuple[float, float] | None = None,
+    ):
         self.frames = len(charts[0].lines[0].values) if charts else 2
+        self._span = "" if span is None else f"   {span[0]:.3g}-{span[1]:.3g} s"
         margin = max(4, height // 90)
         self.left = int(width * (1.0 - CHART_WIDTH))
         w = width - self.left - margin
@@ -157,7 +165,8 @@ class StripCharts:
         for bright in (True, False):
             img = Image.new("RGBA", (w, h), (10, 14, 20, 200))
             draw = ImageDraw.Draw(img)
-            draw.text((pad, pad // 2), chart.title, font=font, fill=(255, 255, 255, 255))
+            title = chart.title + self._span
+            draw.text((pad, pad // 2), title, font=font, fill=(255, 255, 255, 255))
             for value in (low + 0.08 * (high - low) / 1.16, high - 0.08 * (high - low) / 1.16):
                 y = y1 - (value - low) / (high - low) * (y1 - y0)
                 draw.line([(x0, y), (x1, y)], fill=(90, 95, 100, 255), width=1)

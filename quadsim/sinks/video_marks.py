@@ -52,8 +52,8 @@ __all__ = [
 
 THRUST_SCALE = 0.05
 """m of arrow per N of rotor thrust (hover, 4.9 N: 0.25 m)."""
-DISTURBANCE_SCALE = 0.8
-"""m of arrow per N of disturbance force (a 1 N gust: 0.8 m)."""
+DISTURBANCE_SCALE = 0.5
+"""m of arrow per N of disturbance force (a 1 N push: 0.5 m)."""
 TRAIL_SECONDS = 3.0
 """s of flown path drawn behind the vehicle."""
 TRAIL_POINTS = 60
