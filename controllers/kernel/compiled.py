@@ -18,13 +18,14 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Any
 
+import numba
 import numpy as np
 from numba import types
 
 from controllers.batch_interface import BatchMeasurement, BatchReference
 from controllers.config import ParameterSet
 from controllers.interface import Measurement, Reference
-from controllers.kernel import cascade, pivot
+from controllers.kernel import cascade, layout, pivot
 from controllers.kernel.jit import compile_kernels, wait_for_cache
 from controllers.kernel.layout import (
     M_BODY_RATES,
@@ -63,11 +64,14 @@ _RESET_SIGNATURE = (_C, _C, _C, _C, _CI, _C)
 
 
 _V = types.Array(types.float64, 1, "C")
-_VI = types.Array(types.int64, 1, "C")
-_TORQUES_SIGNATURE = (_V, _V, _VI, _V, _V, _V)
-_LANDING_SIGNATURE = (types.float64, _V, _V, _VI, _V, _V, _V, _V, _V)
-_GROUND_SIGNATURE = (_V, _V, _VI, _V, _V)
-"""One world's rows of the kernel arrays, as ``step`` passes them to its callees."""
+_M = types.Array(types.float64, 2, "C")
+_PR = numba.from_dtype(layout.PARAMS)
+_SR = numba.from_dtype(layout.STATE)
+_NETS = types.Tuple((types.Array(types.float64, 3, "C"), _M, _M))
+_TORQUES_SIGNATURE = (_PR, _SR, _NETS, _V, _V, _V)
+_LANDING_SIGNATURE = (types.float64, _PR, _SR, _NETS, _V, _V, _V, _V, _V)
+_GROUND_SIGNATURE = (_PR, _SR, _NETS, _V, _V)
+"""One world's records and networks, as ``step`` passes them to its callees."""
 
 _STEP_COMPILE = "from controllers.kernel import compiled; compiled.compile_step()"
 """What a second process runs to compile ``step`` into the cache (``compile_kernels``)."""
@@ -188,8 +192,9 @@ class CompiledCascade:
         self,
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """The arrays :meth:`step` passes to ``controllers.kernel.cascade.step`` after
-        ``(t, meas, ref)``: parameters ``P`` (N, .) float64, state ``S`` (N, .) float64,
-        integer state ``F`` (N, .) int64, and the writable forces (N, 4) and internals
+        ``(t, meas, ref)``: parameters ``P`` (N, .) float64, state ``S`` (N, .) float64
+        (``controllers.kernel.layout``), the internals' ``S`` columns ``F`` (N, K) int64,
+        and the writable forces (N, 4) and internals
         (N, K) buffers the kernel fills (:meth:`step`'s and :attr:`internals_view`'s
         memory). For a compiled caller that steps the cascade itself; the arrays are the
         live ones (no copy), so calling ``cascade.step`` on them is :meth:`step`."""

@@ -58,6 +58,7 @@ from typing import Any, TypeVar
 import numba
 from numba.core import config as numba_config
 from numba.core import event, types, typing
+from numba.core.imputils import lower_cast
 from numba.core.registry import CPUDispatcher
 
 __all__ = [
@@ -221,6 +222,13 @@ class JitFamily:
     def inline(self, func: F) -> F:
         """:meth:`jit` for a small helper, inlined into its compiled callers."""
         return cached_jit(self.cache_dir, func, inline=True, **self.options)
+
+
+@lower_cast(types.IntEnumMember, types.Float)
+def _enum_to_float(context: Any, builder: Any, fromty: Any, toty: Any, value: Any) -> Any:
+    """An ``IntEnum`` member as a float (numba casts it to its integer only): the kernel's
+    float ``phase`` compares with and is set to ``controllers.phase.Phase`` members."""
+    return context.cast(builder, value, fromty.dtype, toty)
 
 
 _KERNEL = JitFamily(CACHE_DIR, error_model="numpy")

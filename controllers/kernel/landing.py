@@ -12,37 +12,15 @@ import numpy as np
 
 from controllers.kernel.jit import kernel_inline, kernel_jit_internal
 from controllers.kernel.layout import (
-    APPROACH,
-    DESCENT,
     M_POSITION,
     M_VELOCITY,
-    P_APPROACH_HEIGHT,
-    P_APPROACH_TIME,
-    P_CONTACT_BAND,
-    P_CONTACT_ERROR,
-    P_CONTACT_RATE,
-    P_DECK_GAIN,
-    P_DESCENT_RAMP,
-    P_DESCENT_SPEED,
-    P_LAND_HOLD,
-    P_LAND_OFFSET,
-    P_LAND_WAIT,
-    P_PUSH_DEPTH,
-    P_QUIET_RATE,
-    P_REST_HEIGHT,
     R_ACCELERATION,
     R_POSITION,
     R_VELOCITY,
     REFERENCE_WIDTH,
-    S_DECK_ACCEL,
-    S_DECK_RATE,
-    S_LAND_TIME,
-    S_PHASE,
-    S_THRUST,
-    S_TOUCHDOWN_THRUST,
-    TOUCHDOWN,
 )
 from controllers.kernel.takeoff import min_jerk
+from controllers.phase import Phase
 
 __all__ = [
     "approach_blend",
@@ -106,35 +84,34 @@ def in_contact(
 
 
 @kernel_jit_internal
-def landing_reference(
-    t: float, p: np.ndarray, s: np.ndarray, m: np.ndarray, r: np.ndarray, out: np.ndarray
-) -> None:
+def landing_reference(t: float, p, s, m: np.ndarray, r: np.ndarray, out: np.ndarray) -> None:
     """One ``APPROACH`` / ``DESCENT`` sample: the deck filter, the touchdown rule, the
     landing reference (``REFERENCE_WIDTH``,) into ``out`` and the contact check, which sets
     ``TOUCHDOWN`` (``QuadrotorCascade._landing_phase``)."""
-    gain = p[P_DECK_GAIN]
-    s[S_DECK_RATE] += gain * (r[R_VELOCITY + 2] - s[S_DECK_RATE])
-    s[S_DECK_ACCEL] += gain * (r[R_ACCELERATION + 2] - s[S_DECK_ACCEL])
-    ox, oy, oz = p[P_LAND_OFFSET], p[P_LAND_OFFSET + 1], p[P_LAND_OFFSET + 2]
-    rest, speed, ramp = p[P_REST_HEIGHT], p[P_DESCENT_SPEED], p[P_DESCENT_RAMP]
-    top = rest + p[P_APPROACH_HEIGHT]
-    elapsed = t - s[S_LAND_TIME]
-    if s[S_PHASE] == APPROACH:
-        waited = elapsed - p[P_APPROACH_TIME] - p[P_LAND_HOLD]
-        lead = touchdown_lead(p[P_APPROACH_HEIGHT], speed, ramp)
-        quiet = descent_ready(s[S_DECK_RATE], s[S_DECK_ACCEL], lead, p[P_QUIET_RATE])
-        if waited >= 0.0 and (quiet or waited >= p[P_LAND_WAIT]):
-            s[S_PHASE] = DESCENT
-            s[S_LAND_TIME] = t
+    land = p.landing
+    gain = p.deck_gain
+    s.deck_rate += gain * (r[R_VELOCITY + 2] - s.deck_rate)
+    s.deck_accel += gain * (r[R_ACCELERATION + 2] - s.deck_accel)
+    ox, oy, oz = p.landing_offset[0], p.landing_offset[1], p.landing_offset[2]
+    rest, speed, ramp = land.rest_height, land.descent_speed, land.descent_ramp
+    top = rest + land.approach_height
+    elapsed = t - s.land_time
+    if s.phase == Phase.APPROACH:
+        waited = elapsed - land.approach_time - land.hold_time
+        lead = touchdown_lead(land.approach_height, speed, ramp)
+        quiet = descent_ready(s.deck_rate, s.deck_accel, lead, land.quiet_rate)
+        if waited >= 0.0 and (quiet or waited >= land.wait_max):
+            s.phase = Phase.DESCENT
+            s.land_time = t
             elapsed = 0.0
     d, dv, da = np.empty(3), np.empty(3), np.empty(3)
-    if s[S_PHASE] == APPROACH:
-        b, db, ddb = approach_blend(elapsed, p[P_APPROACH_TIME])
+    if s.phase == Phase.APPROACH:
+        b, db, ddb = approach_blend(elapsed, land.approach_time)
         d[0], d[1], d[2] = -ox * b, -oy * b, (top - oz) * b
         dv[0], dv[1], dv[2] = -ox * db, -oy * db, (top - oz) * db
         da[0], da[1], da[2] = -ox * ddb, -oy * ddb, (top - oz) * ddb
     else:
-        h, rate, accel = descent_profile(elapsed, top, rest - p[P_PUSH_DEPTH], speed, ramp)
+        h, rate, accel = descent_profile(elapsed, top, rest - land.push_depth, speed, ramp)
         d[0], d[1], d[2] = -ox, -oy, h - oz
         dv[0], dv[1], dv[2] = 0.0, 0.0, rate
         da[0], da[1], da[2] = 0.0, 0.0, accel
@@ -146,14 +123,14 @@ def landing_reference(
         out[R_ACCELERATION + i] = r[R_ACCELERATION + i] + da[i]
     z = m[M_POSITION + 2]
     height = z - (r[R_POSITION + 2] - oz) - rest
-    if s[S_PHASE] == DESCENT and in_contact(
+    if s.phase == Phase.DESCENT and in_contact(
         height,
         z - out[R_POSITION + 2],
-        m[M_VELOCITY + 2] - s[S_DECK_RATE],
-        p[P_CONTACT_BAND],
-        p[P_CONTACT_ERROR],
-        p[P_CONTACT_RATE],
+        m[M_VELOCITY + 2] - s.deck_rate,
+        land.contact_band,
+        land.contact_error,
+        land.contact_rate,
     ):
-        s[S_PHASE] = TOUCHDOWN
-        s[S_LAND_TIME] = t
-        s[S_TOUCHDOWN_THRUST] = s[S_THRUST]
+        s.phase = Phase.TOUCHDOWN
+        s.land_time = t
+        s.touchdown_thrust = s.thrust

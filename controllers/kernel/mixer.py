@@ -15,7 +15,6 @@ import math
 import numpy as np
 
 from controllers.kernel.jit import kernel_inline, kernel_jit, kernel_jit_internal
-from controllers.kernel.layout import P_ALLOCATION, P_MIXER, P_THRUST_MAX, P_THRUST_MIN
 
 __all__ = [
     "airmode_fractions",
@@ -123,13 +122,13 @@ def airmode_fractions(
 
 
 @kernel_inline
-def _ideal(p: np.ndarray, wrench: np.ndarray, forces: np.ndarray, lo: float, hi: float) -> bool:
+def _ideal(p, wrench: np.ndarray, forces: np.ndarray, lo: float, hi: float) -> bool:
     """``A^-1 wrench`` into ``forces``; True if every rotor is within [lo, hi]."""
     inside = True
     for i in range(4):
         total = 0.0
         for j in range(4):
-            total += p[P_MIXER + 4 * i + j] * wrench[j]
+            total += p.mixer[i, j] * wrench[j]
         forces[i] = total
         if not lo <= total <= hi:
             inside = False
@@ -137,26 +136,26 @@ def _ideal(p: np.ndarray, wrench: np.ndarray, forces: np.ndarray, lo: float, hi:
 
 
 @kernel_inline
-def _columns(p: np.ndarray, wrench: np.ndarray) -> tuple:
+def _columns(p, wrench: np.ndarray) -> tuple:
     """The collective column ``f`` of ``A^-1`` and the thrusts of the roll/pitch and of the
     yaw torque demands, each (4,)."""
     f = np.empty(4)
     roll_pitch = np.empty(4)
     yaw = np.empty(4)
+    a_inv = p.mixer
     for i in range(4):
-        row = P_MIXER + 4 * i
-        f[i] = p[row]
-        roll_pitch[i] = p[row + 1] * wrench[1] + p[row + 2] * wrench[2]
-        yaw[i] = p[row + 3] * wrench[3]
+        f[i] = a_inv[i, 0]
+        roll_pitch[i] = a_inv[i, 1] * wrench[1] + a_inv[i, 2] * wrench[2]
+        yaw[i] = a_inv[i, 3] * wrench[3]
     return f, roll_pitch, yaw
 
 
 @kernel_jit
-def mix(p: np.ndarray, wrench: np.ndarray, forces: np.ndarray) -> None:
+def mix(p, wrench: np.ndarray, forces: np.ndarray) -> None:
     """Rotor thrusts (4,) N into ``forces`` for the wrench (4,) [F, tau_x, tau_y, tau_z]
-    of one world (parameters row ``p``), within its thrust limits
+    of one world (parameters ``p``, ``controllers.kernel.layout.PARAMS``), within its thrust limits
     (``controllers.mixer.Mixer.mix``)."""
-    lo, hi = p[P_THRUST_MIN], p[P_THRUST_MAX]
+    lo, hi = p.thrust_min, p.thrust_max
     if _ideal(p, wrench, forces, lo, hi):
         return
     collective = min(max(wrench[0], 4.0 * lo), 4.0 * hi)
@@ -170,11 +169,11 @@ def mix(p: np.ndarray, wrench: np.ndarray, forces: np.ndarray) -> None:
 
 
 @kernel_jit
-def mix_airmode(p: np.ndarray, wrench: np.ndarray, collective_max: float, forces: np.ndarray):
+def mix_airmode(p, wrench: np.ndarray, collective_max: float, forces: np.ndarray):
     """Rotor thrusts (4,) N into ``forces`` with attitude priority: roll/pitch torque,
     then yaw, then the collective nearest ``wrench[0]`` under ``collective_max``
     (``controllers.mixer.Mixer.mix_airmode``, the take-off pivot's mixer)."""
-    lo, hi = p[P_THRUST_MIN], p[P_THRUST_MAX]
+    lo, hi = p.thrust_min, p.thrust_max
     cap = max(collective_max, 4.0 * lo)
     inside = _ideal(p, wrench, forces, lo, hi) and wrench[0] <= cap
     if inside or not (math.isfinite(lo) and math.isfinite(hi)):
@@ -193,11 +192,11 @@ def mix_airmode(p: np.ndarray, wrench: np.ndarray, collective_max: float, forces
 
 
 @kernel_inline
-def allocate(p: np.ndarray, forces: np.ndarray, wrench: np.ndarray) -> None:
+def allocate(p, forces: np.ndarray, wrench: np.ndarray) -> None:
     """The wrench (4,) [F, tau_x, tau_y, tau_z] that rotor thrusts (4,) N produce, into
     ``wrench`` (``controllers.mixer.Mixer.allocate``)."""
     for i in range(4):
         w = 0.0
         for j in range(4):
-            w += p[P_ALLOCATION + 4 * i + j] * forces[j]
+            w += p.allocation[i, j] * forces[j]
         wrench[i] = w

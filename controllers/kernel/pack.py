@@ -15,15 +15,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from controllers.kernel import layout
-from controllers.landing import LandingConfig
 from controllers.leso import observer_gains
 from controllers.pid import derivative_pole
 from controllers.rbf import RbfConfig, initial_weights
 from controllers.spec import CHANNEL_NAMES, CascadeSpec, ChannelSpec
-from controllers.takeoff import TakeoffConfig
 from controllers.vehicle import allocation_matrix
 
-__all__ = ["Packed", "batch_internal_names", "pack"]
+__all__ = ["Packed", "batch_internal_names", "pack", "unset_fields"]
 
 _OWN = tuple(layout.OWN_SIGNALS)
 
@@ -33,14 +31,24 @@ class Packed:
     """The arrays of N worlds, ready for ``controllers.kernel.cascade``."""
 
     P: np.ndarray
-    """(N, n_params) parameters."""
+    """(N, n_params) parameters and switches (:attr:`params`) and the networks' W0."""
     F: np.ndarray
-    """(N, n_flags) switches and internals columns."""
+    """(N, K) ``S`` column of each internal (-1: none)."""
     S: np.ndarray
     """(N, n_state) state, zero (``reset`` initialises it)."""
     layout: layout.Layout
     internal_names: tuple[str, ...]
     """Columns of the internals buffer."""
+
+    @property
+    def params(self) -> np.ndarray:
+        """(N,) :data:`controllers.kernel.layout.PARAMS` records, views of ``P``'s rows."""
+        return self.P[:, : layout.N_PARAMS].view(layout.PARAMS)[:, 0]
+
+    @property
+    def state(self) -> np.ndarray:
+        """(N,) :data:`controllers.kernel.layout.STATE` records, views of ``S``'s rows."""
+        return self.S[:, : layout.N_STATE].view(layout.STATE)[:, 0]
 
 
 def batch_internal_names(specs: Sequence[CascadeSpec]) -> tuple[str, ...]:
@@ -58,14 +66,14 @@ def batch_internal_names(specs: Sequence[CascadeSpec]) -> tuple[str, ...]:
 def _signal_column(spec: CascadeSpec, name: str) -> int:
     """``S`` column of internal ``name`` in a world of ``spec``, or -1 if it has none."""
     if name in layout.OWN_SIGNALS:
-        return layout.OWN_SIGNALS[name]
+        return layout.state_column(layout.OWN_SIGNALS[name])
     channel, signal = name.split(".")
     c = CHANNEL_NAMES.index(channel)
     ch = spec.channels[c]
     if signal not in ch.internal_names:
         return -1
-    offsets = layout.PID_SIGNALS if ch.is_pid else layout.ADRC_SIGNALS
-    return layout.S_CHANNELS + c * layout.SC_SIZE + offsets[signal]
+    fields = layout.PID_SIGNALS if ch.is_pid else layout.ADRC_SIGNALS
+    return layout.state_column(fields[signal], c)
 
 
 def _hidden(specs: Sequence[CascadeSpec]) -> int:
@@ -90,140 +98,65 @@ class _Weights:
         return self._done[config]
 
 
-def _pack_adrc(
-    p: np.ndarray, f: np.ndarray, c: int, ch: ChannelSpec, dt: float, lay: layout.Layout, weights
-) -> None:
+def _copy(record: np.record, config: object | None) -> None:
+    """Every field of ``record`` from the attribute of that name of ``config``; all 0.0
+    when there is no ``config`` (the kernel does not read them then)."""
+    for name in record.dtype.names:
+        record[name] = 0.0 if config is None else getattr(config, name)
+
+
+def _pack_adrc(pc: np.record, net_init: np.ndarray, ch: ChannelSpec, dt: float, weights):
     g = ch.gains
-    pc = lay.channel_param(c, 0)
-    fc = lay.channel_flag(c, 0)
-    l1, l2, l3 = observer_gains(dt, g.omega_o, g.observer)
-    half_t2 = 0.5 * dt * dt
-    values = {
-        layout.PC_KP0: g.kp,
-        layout.PC_KD0: g.kd,
-        layout.PC_B0: g.b0,
-        layout.PC_L1: l1,
-        layout.PC_L2: l2,
-        layout.PC_L3: l3,
-        layout.PC_HALF_T2: half_t2,
-        layout.PC_B0_T: g.b0 * dt,
-        layout.PC_B0_HALF_T2: g.b0 * half_t2,
-        layout.PC_R: g.r,
-        layout.PC_H0: g.h0,
-    }
-    f[fc + layout.FC_TD] = g.td
-    f[fc + layout.FC_ZOH] = g.observer == "zoh"
+    _copy(pc.adrc, g)
+    _copy(pc.pid, None)
+    pc.pid_pole = 0.0
+    pc.l1, pc.l2, pc.l3 = observer_gains(dt, g.omega_o, g.observer)
+    pc.half_t2 = 0.5 * dt * dt
+    pc.b0_t = g.b0 * dt
+    pc.b0_half_t2 = g.b0 * pc.half_t2
+    pc.td = g.td
+    pc.zoh = g.observer == "zoh"
     a = ch.adaptation
-    if a is not None:
-        wn = math.sqrt(g.kp)
-        values |= {
-            layout.PC_GAMMA_P_KP0: a.gamma_p * g.kp,
-            layout.PC_GAMMA_D_KD0: a.gamma_d * g.kd,
-            layout.PC_SIGMA_P: a.sigma_p,
-            layout.PC_SIGMA_D: a.sigma_d,
-            layout.PC_KP_MIN: a.kp_min,
-            layout.PC_KP_MAX: a.kp_max,
-            layout.PC_KD_MIN: a.kd_min,
-            layout.PC_KD_MAX: a.kd_max,
-            layout.PC_DEADZONE1: a.e_deadzone,
-            layout.PC_DEADZONE2: wn * a.e_deadzone,
-            layout.PC_SCALE1: a.e_scale,
-            layout.PC_SCALE2: wn * a.e_scale,
-        }
-        f[fc + layout.FC_ADAPTIVE] = 1
+    _copy(pc.adaptation, a)
+    pc.adaptive = a is not None
+    wn = math.sqrt(g.kp)
+    pc.gamma_p_kp0 = 0.0 if a is None else a.gamma_p * g.kp
+    pc.gamma_d_kd0 = 0.0 if a is None else a.gamma_d * g.kd
+    pc.deadzone2 = 0.0 if a is None else wn * a.e_deadzone
+    pc.scale2 = 0.0 if a is None else wn * a.e_scale
     net = ch.network
+    _copy(pc.network, net)
+    pc.has_network = net is not None
+    pc.net_rate, pc.net_decay, pc.net_inv_scale = 0.0, 0.0, 0.0
     if net is not None:
         decay = 1.0 - net.learning_rate * dt * net.leakage
-        values |= {
-            layout.PC_NET_SCALE: net.output_scale,
-            layout.PC_NET_RATE: net.learning_rate * dt * math.copysign(1.0, g.b0),
-            layout.PC_NET_LEARNING_RATE: net.learning_rate,
-            layout.PC_NET_BOUND: net.weight_bound,
-            layout.PC_NET_DECAY: decay,
-            layout.PC_NET_LEAKAGE: net.leakage,
-        }
-        for i, scale in enumerate(net.input_scale):
-            values[layout.PC_NET_INV_SCALE + i] = 1.0 / float(scale)
+        pc.net_rate = net.learning_rate * dt * math.copysign(1.0, g.b0)
+        pc.net_decay = decay
+        pc.net_inv_scale = [1.0 / float(scale) for scale in net.input_scale]
         w0 = weights(net)
-        pn = lay.network_param(c - 3)
-        p[pn : pn + w0.size] = w0
-        p[pn + w0.size : pn + 2 * w0.size] = (1.0 - decay) * w0
-        f[fc + layout.FC_NETWORK] = 1
-    for field, value in values.items():
-        p[pc + field] = value
+        net_init[0] = w0
+        net_init[1] = (1.0 - decay) * w0
 
 
-def _pack_pid(p: np.ndarray, f: np.ndarray, c: int, ch: ChannelSpec, dt: float, lay: layout.Layout):
-    g = ch.gains
-    pc = lay.channel_param(c, 0)
-    p[pc + layout.PC_PID_KP] = g.kp
-    p[pc + layout.PC_PID_KI] = g.ki
-    p[pc + layout.PC_PID_KD] = g.kd
-    p[pc + layout.PC_PID_POLE] = derivative_pole(dt, g.derivative_tau)
-    f[lay.channel_flag(c, layout.FC_PID)] = 1
+def _pack_pid(pc: np.record, ch: ChannelSpec, dt: float) -> None:
+    _copy(pc.pid, ch.gains)
+    pc.pid_pole = derivative_pole(dt, ch.gains.derivative_tau)
+    for group in (pc.adrc, pc.adaptation, pc.network):
+        _copy(group, None)
+    for name in _ADRC_ONLY:
+        pc[name] = 0
 
 
-def _pack_pivot(p: np.ndarray, f: np.ndarray, tk: TakeoffConfig, weight: float, dt: float):
-    """The slope pivot's settings (``controllers.takeoff.TakeoffConfig``, mode ``pivot``)."""
-    p[layout.P_DT] = dt
-    p[layout.P_WEIGHT] = weight
-    p[layout.P_PIVOT_RATE] = tk.pivot_rate
-    p[layout.P_PIVOT_MIN_TIME] = tk.pivot_min_time
-    p[layout.P_PIVOT_LEAD] = tk.pivot_lead
-    p[layout.P_PIVOT_COLLECTIVE] = tk.pivot_collective
-    p[layout.P_PIVOT_FRICTION] = tk.pivot_friction
-    p[layout.P_PIVOT_HOLD] = tk.pivot_hold
-    p[layout.P_PIVOT_MARGIN] = tk.pivot_margin
-    p[layout.P_LEVEL_TOLERANCE] = tk.level_tolerance
-    p[layout.P_PIVOT_SETTLE] = tk.pivot_settle
-    p[layout.P_PIVOT_TIMEOUT] = tk.pivot_timeout
-    p[layout.P_SLIP_LIMIT] = tk.slip_limit
-    p[layout.P_SLIP_YIELD] = tk.slip_yield
-    p[layout.P_PAIR_TILT] = tk.pair_tilt
-    p[layout.P_LIFTOFF_LEAN] = tk.liftoff_lean
-    p[layout.P_BREAKOUT_TIME] = tk.breakout_time
-    p[layout.P_SLIP_GAIN] = dt / (tk.slip_filter + dt)
-    p[layout.P_MAX_SLOPE] = tk.max_slope
-    p[layout.P_HEAVE_RISE_LIMIT] = tk.heave_rise_limit
-    p[layout.P_HEAVE_WAIT] = tk.heave_wait
-    p[layout.P_ABORT_TIME] = tk.abort_time
-    p[layout.P_FOOT : layout.P_FOOT + 3] = tk.foot
-    f[layout.F_PIVOT] = tk.mode == "pivot"
-    f[layout.F_AIRMODE] = tk.pivot_mixer == "airmode"
-
-
-def _pack_landing(
-    p: np.ndarray,
-    f: np.ndarray,
-    landing: LandingConfig | None,
-    offset: tuple[float, float, float],
-    dt: float,
-) -> None:
-    """The landing's settings (``controllers.landing.LandingConfig``), if any."""
-    f[layout.F_LANDING] = landing is not None
-    if landing is None:
-        return
-    p[layout.P_LAND_START] = landing.start
-    p[layout.P_LAND_OFFSET : layout.P_LAND_OFFSET + 3] = offset
-    p[layout.P_APPROACH_HEIGHT] = landing.approach_height
-    p[layout.P_APPROACH_TIME] = landing.approach_time
-    p[layout.P_LAND_HOLD] = landing.hold_time
-    p[layout.P_DESCENT_SPEED] = landing.descent_speed
-    p[layout.P_DESCENT_RAMP] = landing.descent_ramp
-    p[layout.P_QUIET_RATE] = landing.quiet_rate
-    p[layout.P_LAND_WAIT] = landing.wait_max
-    p[layout.P_PUSH_DEPTH] = landing.push_depth
-    p[layout.P_CONTACT_BAND] = landing.contact_band
-    p[layout.P_CONTACT_ERROR] = landing.contact_error
-    p[layout.P_CONTACT_RATE] = landing.contact_rate
-    p[layout.P_SETTLE_START] = landing.settle_start
-    p[layout.P_SETTLE_TIME] = landing.settle_time
-    p[layout.P_DECK_GAIN] = dt / (landing.deck_filter + dt)
-    p[layout.P_REST_HEIGHT] = landing.rest_height
+_ADRC_ONLY = (
+    *("l1", "l2", "l3", "half_t2", "b0_t", "b0_half_t2", "gamma_p_kp0", "gamma_d_kd0"),
+    *("deadzone2", "scale2", "net_rate", "net_decay", "net_inv_scale"),
+    *("td", "zoh", "adaptive", "has_network"),
+)
+"""The derived parameters and switches of an ADRC channel (0 in a PID channel)."""
 
 
 def _pack_world(
-    p: np.ndarray,
+    p_row: np.ndarray,
     f: np.ndarray,
     spec: CascadeSpec,
     dt: float,
@@ -231,41 +164,66 @@ def _pack_world(
     names: tuple[str, ...],
     weights: _Weights,
 ) -> None:
+    p = p_row[: layout.N_PARAMS].view(layout.PARAMS)[0]
+    net_init = p_row[layout.N_PARAMS :].reshape(3, 2, 4 * lay.hidden)
+    net_init[:] = 0.0
     params = spec.params
     matrix = allocation_matrix(params)
-    p[layout.P_MASS] = params.mass
-    p[layout.P_GRAVITY] = params.gravity
-    p[layout.P_INERTIA : layout.P_INERTIA + 3] = params.inertia
-    p[layout.P_ALLOCATION : layout.P_ALLOCATION + 16] = matrix.ravel()
-    p[layout.P_MIXER : layout.P_MIXER + 16] = np.linalg.inv(matrix).ravel()
-    p[layout.P_THRUST_MIN] = spec.thrust_min
-    p[layout.P_THRUST_MAX] = spec.thrust_max
-    p[layout.P_IDLE_THRUST] = max(spec.thrust_min, 0.0)
-    p[layout.P_TAN_TILT] = math.tan(spec.max_tilt)
-    p[layout.P_COS_TILT] = math.cos(spec.max_tilt)
-    p[layout.P_MIN_VERTICAL] = spec.min_vertical_accel
-    p[layout.P_DT_POSITION] = dt * spec.position_decimation
-    p[layout.P_CLEARANCE] = spec.takeoff.clearance
-    p[layout.P_SPOOL_THRESHOLD] = spec.takeoff.spool_threshold
-    p[layout.P_HOLD_BANDWIDTH] = spec.takeoff.hold_bandwidth
-    p[layout.P_HOLD_TIME] = spec.takeoff.hold_time
-    p[layout.P_RETURN_BANDWIDTH] = spec.takeoff.return_bandwidth
-    _pack_pivot(p, f, spec.takeoff, params.weight, dt)
-    _pack_landing(p, f, spec.landing, spec.landing_offset, dt)
-    f[layout.F_DECIMATION] = spec.position_decimation
-    f[layout.F_ON_GROUND] = spec.on_ground
-    f[layout.F_HIDDEN] = lay.hidden
+    p.mass = params.mass
+    p.gravity = params.gravity
+    p.inertia = params.inertia
+    p.weight = params.weight
+    p.allocation = matrix
+    p.mixer = np.linalg.inv(matrix)
+    p.thrust_min = spec.thrust_min
+    p.thrust_max = spec.thrust_max
+    p.idle_thrust = max(spec.thrust_min, 0.0)
+    p.tan_tilt = math.tan(spec.max_tilt)
+    p.cos_tilt = math.cos(spec.max_tilt)
+    p.min_vertical_accel = spec.min_vertical_accel
+    p.dt = dt
+    p.dt_position = dt * spec.position_decimation
+    tk = spec.takeoff
+    _copy(p.takeoff, tk)
+    p.slip_gain = dt / (tk.slip_filter + dt)
+    p.pivot = tk.mode == "pivot"
+    p.airmode = tk.pivot_mixer == "airmode"
+    landing = spec.landing
+    _copy(p.landing, landing)
+    p.lands = landing is not None
+    p.deck_gain = 0.0 if landing is None else dt / (landing.deck_filter + dt)
+    p.landing_offset = (0.0, 0.0, 0.0) if landing is None else spec.landing_offset
+    p.decimation = spec.position_decimation
+    p.on_ground = spec.on_ground
+    p.hidden = lay.hidden
     for c, (name, ch) in enumerate(zip(CHANNEL_NAMES, spec.channels, strict=True)):
         channel_dt = spec.channel_dt(name, dt)
-        pc = lay.channel_param(c, 0)
-        p[pc + layout.PC_DT] = channel_dt
-        p[pc + layout.PC_U_MIN] = ch.gains.u_min
-        p[pc + layout.PC_U_MAX] = ch.gains.u_max
+        pc = p.ch[c]
+        pc.dt = channel_dt
+        pc.is_pid = ch.is_pid
         if ch.is_pid:
-            _pack_pid(p, f, c, ch, channel_dt, lay)
+            _pack_pid(pc, ch, channel_dt)
         else:
-            _pack_adrc(p, f, c, ch, channel_dt, lay, weights)
-    f[layout.F_INTERNALS :] = [_signal_column(spec, n) for n in names]
+            _pack_adrc(pc, net_init[c - 3] if c >= 3 else None, ch, channel_dt, weights)
+    f[:] = [_signal_column(spec, n) for n in names]
+
+
+_UNSET = np.array(np.nan).view(np.int64)
+"""The bits of the NaN ``pack`` fills ``P`` with, as an int64 switch reads them."""
+
+
+def unset_fields(record: np.ndarray, prefix: str = "") -> list[str]:
+    """The fields of ``record`` (a structured array) still holding the NaN fill: those
+    ``pack`` did not write."""
+    missing = []
+    for name in record.dtype.names:
+        value = record[name]
+        label = f"{prefix}{name}"
+        if value.dtype.names is not None:
+            missing += unset_fields(value, f"{label}.")
+        elif (np.isnan(value) if value.dtype.kind == "f" else value == _UNSET).any():
+            missing.append(label)
+    return missing
 
 
 def pack(specs: Sequence[CascadeSpec], dt: float) -> Packed:
@@ -290,9 +248,13 @@ def pack(specs: Sequence[CascadeSpec], dt: float) -> Packed:
     names = batch_internal_names(specs)
     lay = layout.Layout(hidden=_hidden(specs), n_internals=len(names))
     n = len(specs)
-    P = np.zeros((n, lay.n_params))
+    P = np.full((n, lay.n_params), np.nan)
     F = np.zeros((n, lay.n_flags), dtype=np.int64)
     weights = _Weights()
     for w, spec in enumerate(specs):
         _pack_world(P[w], F[w], spec, dt, lay, names, weights)
-    return Packed(P, F, np.zeros((n, lay.n_state)), lay, names)
+    packed = Packed(P, F, np.zeros((n, lay.n_state)), lay, names)
+    missing = unset_fields(packed.params)
+    if missing or np.isnan(P[:, layout.N_PARAMS :]).any():
+        raise AssertionError(f"pack left parameters unset: {missing or 'networks'}")
+    return packed

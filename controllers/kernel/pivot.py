@@ -18,64 +18,13 @@ from controllers.kernel.blocks import wrap_angle
 from controllers.kernel.channels import channel_apply, channel_reset, channel_update
 from controllers.kernel.jit import kernel_jit_internal
 from controllers.kernel.layout import (
-    ABORTED_CANNOT_LEVEL,
-    F_AIRMODE,
     M_EULER,
     M_POSITION,
     M_VELOCITY,
-    P_ABORT_TIME,
-    P_ALLOCATION,
-    P_BREAKOUT_TIME,
-    P_DT,
-    P_FOOT,
-    P_HEAVE_RISE_LIMIT,
-    P_HEAVE_WAIT,
-    P_INERTIA,
-    P_LEVEL_TOLERANCE,
-    P_LIFTOFF_LEAN,
-    P_MAX_SLOPE,
-    P_PAIR_TILT,
-    P_PIVOT_COLLECTIVE,
-    P_PIVOT_FRICTION,
-    P_PIVOT_HOLD,
-    P_PIVOT_LEAD,
-    P_PIVOT_MARGIN,
-    P_PIVOT_MIN_TIME,
-    P_PIVOT_RATE,
-    P_PIVOT_SETTLE,
-    P_PIVOT_TIMEOUT,
-    P_SLIP_GAIN,
-    P_SLIP_LIMIT,
-    P_SLIP_YIELD,
-    P_WEIGHT,
-    PIVOT,
     R_POSITION,
     R_YAW,
     R_YAW_ACCEL,
     R_YAW_RATE,
-    S_HELD_PITCH,
-    S_HELD_ROLL,
-    S_LEVEL_HELD,
-    S_PHASE,
-    S_PITCH_TARGET,
-    S_PIVOT_DURATION,
-    S_PIVOT_FEET,
-    S_PIVOT_LEVERS,
-    S_PIVOT_NORMAL,
-    S_PIVOT_PAIR,
-    S_PIVOT_SLOPE,
-    S_PIVOT_TIME,
-    S_POSE,
-    S_POSE_SET,
-    S_RAMP,
-    S_REST,
-    S_ROLL_TARGET,
-    S_SLIP,
-    S_SPOOL_HEIGHT,
-    S_STEP,
-    S_THRUST,
-    S_YAW,
-    SPOOLED,
 )
 from controllers.kernel.mixer import allocate, mix, mix_airmode
 from controllers.kernel.takeoff import (
@@ -98,98 +47,96 @@ from controllers.kernel.takeoff import (
     slip_relief,
     slope_angle,
 )
+from controllers.phase import Phase
 
 __all__ = ["begin_pivot", "filter_pose", "pivot_update"]
 
 
 @kernel_jit_internal
-def filter_pose(p: np.ndarray, s: np.ndarray, m: np.ndarray) -> None:
+def filter_pose(p, s, m: np.ndarray) -> None:
     """First-order filter (``slip_filter``) of position and attitude for the slip monitor,
     the yaw unwrapped against the filtered one (``QuadrotorCascade._filter_pose``); the
     first sample after a reset sets it."""
-    if s[S_POSE_SET] == 0.0:
+    filtered = s.pose
+    if s.pose_set == 0.0:
         for i in range(3):
-            s[S_POSE + i] = m[M_POSITION + i]
-            s[S_POSE + 3 + i] = m[M_EULER + i]
-        s[S_POSE_SET] = 1.0
+            filtered[i] = m[M_POSITION + i]
+            filtered[3 + i] = m[M_EULER + i]
+        s.pose_set = 1.0
         return
-    gain = p[P_SLIP_GAIN]
-    yaw = s[S_POSE + 5] + wrap_angle(m[M_EULER + 2] - s[S_POSE + 5])
+    gain = p.slip_gain
+    yaw = filtered[5] + wrap_angle(m[M_EULER + 2] - filtered[5])
     pose = (m[M_POSITION], m[M_POSITION + 1], m[M_POSITION + 2], m[M_EULER], m[M_EULER + 1], yaw)
     for i in range(6):
-        s[S_POSE + i] += gain * (pose[i] - s[S_POSE + i])
+        filtered[i] += gain * (pose[i] - filtered[i])
 
 
 @kernel_jit_internal
-def _tipping(s: np.ndarray) -> tuple:
+def _tipping(s) -> tuple:
     """The direction the pivot tips towards (:func:`pivot_normal`) and whether the
     vehicle pivots on a foot pair, as :func:`begin_pivot` recorded them."""
-    return s[S_PIVOT_NORMAL], s[S_PIVOT_NORMAL + 1], s[S_PIVOT_PAIR] != 0.0
+    return s.pivot_normal[0], s.pivot_normal[1], s.pivot_pair != 0.0
 
 
 @kernel_jit_internal
-def begin_pivot(p: np.ndarray, s: np.ndarray, m: np.ndarray) -> None:
+def begin_pivot(p, s, m: np.ndarray) -> None:
     """Enter ``PIVOT`` from rest (``QuadrotorCascade._begin_pivot``): the resting pose, the
     pivot feet and the ramp; a slope beyond ``max_slope`` is refused
     (``ABORTED_CANNOT_LEVEL``, with nothing to set down)."""
     filter_pose(p, s, m)  # the resting pose: filtered over the idle period
-    roll, pitch = s[S_POSE + 3], s[S_POSE + 4]
+    tk = p.takeoff
+    span, depth, radius = tk.foot[0], tk.foot[1], tk.foot[2]
+    roll, pitch = s.pose[3], s.pose[4]
     slope = slope_angle(roll, pitch)
     for i in range(6):
-        s[S_REST + i] = s[S_POSE + i]
-    mask = s[S_PIVOT_FEET : S_PIVOT_FEET + 4]
-    pivot_feet(roll, pitch, p[P_FOOT], p[P_FOOT + 1], p[P_PAIR_TILT], mask)
+        s.rest[i] = s.pose[i]
+    mask = s.pivot_feet
+    pivot_feet(roll, pitch, span, depth, tk.pair_tilt, mask)
     nx, ny = pivot_normal(roll, pitch, mask)
-    s[S_PIVOT_NORMAL], s[S_PIVOT_NORMAL + 1] = nx, ny
-    s[S_PIVOT_PAIR] = 1.0 if mask.sum() == 2.0 else 0.0
-    s[S_PIVOT_LEVERS], s[S_PIVOT_LEVERS + 1] = pivot_levers(
-        nx, ny, mask, p[P_FOOT], p[P_ALLOCATION : P_ALLOCATION + 16]
-    )
-    s[S_PIVOT_DURATION] = pivot_duration(slope, p[P_PIVOT_RATE], p[P_PIVOT_MIN_TIME])
-    s[S_PIVOT_SLOPE] = slope
-    s[S_RAMP], s[S_RAMP + 1], s[S_RAMP + 2], s[S_RAMP + 3] = roll, pitch, 0.0, 0.0
-    s[S_PIVOT_TIME] = 0.0
-    s[S_LEVEL_HELD] = 0.0
-    s[S_SLIP] = 0.0
-    weight = p[P_WEIGHT]
-    breakout = pivot_moment_collective(
-        slope, 0.0, weight, s[S_PIVOT_LEVERS], s[S_PIVOT_LEVERS + 1], p[P_FOOT + 1] + p[P_FOOT + 2]
-    )
-    held = pivot_collective_cap(slope, 0.0, weight, p[P_PIVOT_FRICTION], p[P_PIVOT_HOLD])
-    if slope <= p[P_MAX_SLOPE] and breakout <= held:  # else the feet could not hold it
-        s[S_PHASE] = PIVOT
+    s.pivot_normal[0], s.pivot_normal[1] = nx, ny
+    s.pivot_pair = 1.0 if mask.sum() == 2.0 else 0.0
+    a, lever = pivot_levers(nx, ny, mask, span, p.allocation)
+    s.pivot_levers[0], s.pivot_levers[1] = a, lever
+    s.pivot_duration = pivot_duration(slope, tk.pivot_rate, tk.pivot_min_time)
+    s.pivot_slope = slope
+    s.ramp[0], s.ramp[1], s.ramp[2], s.ramp[3] = roll, pitch, 0.0, 0.0
+    s.pivot_time = 0.0
+    s.level_held = 0.0
+    s.slip = 0.0
+    weight = p.weight
+    breakout = pivot_moment_collective(slope, 0.0, weight, a, lever, depth + radius)
+    held = pivot_collective_cap(slope, 0.0, weight, tk.pivot_friction, tk.pivot_hold)
+    if slope <= tk.max_slope and breakout <= held:  # else the feet could not hold it
+        s.phase = Phase.PIVOT
     else:
-        s[S_PHASE] = ABORTED_CANNOT_LEVEL
-        s[S_PIVOT_TIME] = np.inf
+        s.phase = Phase.ABORTED_CANNOT_LEVEL
+        s.pivot_time = np.inf
 
 
 @kernel_jit_internal
-def _pivot_torques(
-    p: np.ndarray, s: np.ndarray, f: np.ndarray, m: np.ndarray, r: np.ndarray, wrench: np.ndarray
-) -> tuple:
+def _pivot_torques(p, s, nets: tuple, m: np.ndarray, r: np.ndarray, wrench: np.ndarray) -> tuple:
     """The attitude channels on the (leashed) ramp into ``wrench[1:4]``; returns the roll
     and pitch references."""
     roll, pitch = m[M_EULER], m[M_EULER + 1]
-    ramp = pivot_reference(
-        s[S_RAMP], s[S_RAMP + 1], s[S_RAMP + 2], s[S_RAMP + 3], s[S_PIVOT_TIME], s[S_PIVOT_DURATION]
+    ramp = s.ramp
+    roll_ref, roll_rate, roll_acc, pitch_ref, pitch_rate, pitch_acc = pivot_reference(
+        ramp[0], ramp[1], ramp[2], ramp[3], s.pivot_time, s.pivot_duration
     )
-    roll_ref, roll_rate, roll_acc, pitch_ref, pitch_rate, pitch_acc = ramp
-    if s[S_PHASE] == PIVOT:
-        lead = p[P_PIVOT_LEAD]
+    if s.phase == Phase.PIVOT:
+        lead = p.takeoff.pivot_lead
         lead_roll = leashed(roll_ref, roll, lead)
         lead_pitch = leashed(pitch_ref, pitch, lead)
         if lead_roll != roll_ref:  # on the leash: no feed-forward of a ramp not followed
             roll_ref, roll_rate, roll_acc = lead_roll, 0.0, 0.0
         if lead_pitch != pitch_ref:
             pitch_ref, pitch_rate, pitch_acc = lead_pitch, 0.0, 0.0
-    yaw = s[S_YAW]
+    yaw = s.yaw
     yaw_ref = yaw + wrap_angle(r[R_YAW] - yaw)
-    wrench[1] = p[P_INERTIA] * channel_update(p, s, f, 3, roll_ref, roll, roll_rate, roll_acc)
-    wrench[2] = p[P_INERTIA + 1] * channel_update(
-        p, s, f, 4, pitch_ref, pitch, pitch_rate, pitch_acc
-    )
-    wrench[3] = p[P_INERTIA + 2] * channel_update(
-        p, s, f, 5, yaw_ref, yaw, r[R_YAW_RATE], r[R_YAW_ACCEL]
+    inertia = p.inertia
+    wrench[1] = inertia[0] * channel_update(p, s, nets, 3, roll_ref, roll, roll_rate, roll_acc)
+    wrench[2] = inertia[1] * channel_update(p, s, nets, 4, pitch_ref, pitch, pitch_rate, pitch_acc)
+    wrench[3] = inertia[2] * channel_update(
+        p, s, nets, 5, yaw_ref, yaw, r[R_YAW_RATE], r[R_YAW_ACCEL]
     )
     nx, ny, pair = _tipping(s)
     wrench[1], wrench[2], wrench[3] = pivot_torques(wrench[1], wrench[2], wrench[3], nx, ny, pair)
@@ -198,9 +145,9 @@ def _pivot_torques(
 
 @kernel_jit_internal
 def pivot_update(
-    p: np.ndarray,
-    s: np.ndarray,
-    f: np.ndarray,
+    p,
+    s,
+    nets: tuple,
     m: np.ndarray,
     r: np.ndarray,
     forces: np.ndarray,
@@ -209,85 +156,76 @@ def pivot_update(
     """One ``PIVOT`` (or set-down) sample (``QuadrotorCascade._pivot_update``): rotor
     forces (4,) N into ``forces``; then the slip monitor, the level timer and, in
     ``PIVOT``, :func:`pivot_step`: stay, lift off (``SPOOLED``) or abort."""
+    tk = p.takeoff
+    span, depth, radius = tk.foot[0], tk.foot[1], tk.foot[2]
     roll, pitch, yaw_measured = m[M_EULER], m[M_EULER + 1], m[M_EULER + 2]
-    s[S_YAW] += wrap_angle(yaw_measured - s[S_YAW])
+    s.yaw += wrap_angle(yaw_measured - s.yaw)
     for i in range(3):
-        channel_reset(p, s, f, i, m[M_POSITION + i], r[R_POSITION + i], m[M_VELOCITY + i])
-    pivoting = s[S_PHASE] == PIVOT
-    roll_ref, pitch_ref = _pivot_torques(p, s, f, m, r, wrench)
-    weight = p[P_WEIGHT]
-    rotation = pivot_rotation(s[S_REST : S_REST + 6], roll, pitch, yaw_measured)
-    cap = pivot_collective_cap(
-        s[S_PIVOT_SLOPE], rotation, weight, p[P_PIVOT_FRICTION], p[P_PIVOT_HOLD]
-    )
-    moment = pivot_moment_collective(
-        s[S_PIVOT_SLOPE],
-        rotation,
-        weight,
-        s[S_PIVOT_LEVERS],
-        s[S_PIVOT_LEVERS + 1],
-        p[P_FOOT + 1] + p[P_FOOT + 2],
-    )
-    cap = min(cap, p[P_PIVOT_MARGIN] * moment)
+        channel_reset(p, s, nets, i, m[M_POSITION + i], r[R_POSITION + i], m[M_VELOCITY + i])
+    pivoting = s.phase == Phase.PIVOT
+    roll_ref, pitch_ref = _pivot_torques(p, s, nets, m, r, wrench)
+    weight = p.weight
+    slope = s.pivot_slope
+    rotation = pivot_rotation(s.rest, roll, pitch, yaw_measured)
+    cap = pivot_collective_cap(slope, rotation, weight, tk.pivot_friction, tk.pivot_hold)
+    a, lever = s.pivot_levers[0], s.pivot_levers[1]
+    moment = pivot_moment_collective(slope, rotation, weight, a, lever, depth + radius)
+    cap = min(cap, tk.pivot_margin * moment)
     if pivoting:
-        governor = slip_governor(s[S_SLIP], p[P_SLIP_YIELD], p[P_SLIP_LIMIT])  # friction spent
-        cap *= slip_relief(governor, s[S_PIVOT_SLOPE], rotation)
-        cap *= breakout_ramp(s[S_PIVOT_TIME], p[P_BREAKOUT_TIME])
+        governor = slip_governor(s.slip, tk.slip_yield, tk.slip_limit)  # friction spent
+        cap *= slip_relief(governor, slope, rotation)
+        cap *= breakout_ramp(s.pivot_time, tk.breakout_time)
     else:
-        cap *= setdown_fade(
-            s[S_PIVOT_TIME], s[S_PIVOT_DURATION], rotation, s[S_PIVOT_SLOPE], p[P_ABORT_TIME]
-        )
-    if f[F_AIRMODE]:
-        wrench[0] = min(p[P_PIVOT_COLLECTIVE] * weight, cap)
+        cap *= setdown_fade(s.pivot_time, s.pivot_duration, rotation, slope, tk.abort_time)
+    if p.airmode:
+        wrench[0] = min(tk.pivot_collective * weight, cap)
         mix_airmode(p, wrench, cap, forces)
     else:  # the flight mixer at the friction-limited collective
         wrench[0] = cap
         mix(p, wrench, forces)
     allocate(p, forces, wrench)
-    channel_apply(s, 3, wrench[1] / p[P_INERTIA])
-    channel_apply(s, 4, wrench[2] / p[P_INERTIA + 1])
-    channel_apply(s, 5, wrench[3] / p[P_INERTIA + 2])
+    inertia = p.inertia
+    channel_apply(s, 3, wrench[1] / inertia[0])
+    channel_apply(s, 4, wrench[2] / inertia[1])
+    channel_apply(s, 5, wrench[3] / inertia[2])
 
     filter_pose(p, s, m)
-    rest, pose = s[S_REST : S_REST + 6], s[S_POSE : S_POSE + 6]
-    feet = s[S_PIVOT_FEET : S_PIVOT_FEET + 4]
-    s[S_SLIP] = foot_slip(rest, pose, feet, p[P_FOOT], p[P_FOOT + 1], p[P_FOOT + 2])
-    tolerance = p[P_LEVEL_TOLERANCE]
+    s.slip = foot_slip(s.rest, s.pose, s.pivot_feet, span, depth, radius)
     nx, ny, pair = _tipping(s)
-    level = pivot_level(roll, pitch, nx, ny, pair, tolerance)
-    near_level = pivot_level(roll, pitch, nx, ny, pair, p[P_LIFTOFF_LEAN])
-    s[S_LEVEL_HELD] = s[S_LEVEL_HELD] + p[P_DT] if level else 0.0
-    s[S_PIVOT_TIME] += p[P_DT]
-    s[S_THRUST] = wrench[0]
-    s[S_ROLL_TARGET] = roll_ref
-    s[S_PITCH_TARGET] = pitch_ref
+    level = pivot_level(roll, pitch, nx, ny, pair, tk.level_tolerance)
+    near_level = pivot_level(roll, pitch, nx, ny, pair, tk.liftoff_lean)
+    s.level_held = s.level_held + p.dt if level else 0.0
+    s.pivot_time += p.dt
+    s.thrust = wrench[0]
+    s.roll_target = roll_ref
+    s.pitch_target = pitch_ref
     if not pivoting:
         return
     phase = pivot_step(
-        s[S_PIVOT_TIME],
-        s[S_PIVOT_DURATION],
-        s[S_LEVEL_HELD],
-        s[S_SLIP],
+        s.pivot_time,
+        s.pivot_duration,
+        s.level_held,
+        s.slip,
         m[M_VELOCITY + 2],
-        p[P_SLIP_LIMIT],
-        p[P_PIVOT_SETTLE],
-        p[P_HEAVE_RISE_LIMIT],
-        p[P_HEAVE_WAIT],
-        p[P_PIVOT_TIMEOUT],
+        tk.slip_limit,
+        tk.pivot_settle,
+        tk.heave_rise_limit,
+        tk.heave_wait,
+        tk.pivot_timeout,
         near_level,
-        p[P_SLIP_YIELD],
+        tk.slip_yield,
     )
-    if phase == SPOOLED:
+    if phase == Phase.SPOOLED:
         # Lift-off: the altitude loop starts clean; the attitude loops keep running (their
         # observers hold the uphill feet's contact moment); the targets blend from level.
         z = m[M_POSITION + 2]
-        channel_reset(p, s, f, 2, z, r[R_POSITION + 2], m[M_VELOCITY + 2])
-        s[S_SPOOL_HEIGHT] = z
-        s[S_HELD_ROLL] = 0.0
-        s[S_HELD_PITCH] = 0.0
-        s[S_STEP] = 0.0
-    elif phase != PIVOT:  # abort: set down along the ramp reversed
-        s[S_RAMP], s[S_RAMP + 1] = roll_ref, pitch_ref
-        s[S_RAMP + 2], s[S_RAMP + 3] = s[S_REST + 3], s[S_REST + 4]
-        s[S_PIVOT_TIME] = 0.0
-    s[S_PHASE] = phase
+        channel_reset(p, s, nets, 2, z, r[R_POSITION + 2], m[M_VELOCITY + 2])
+        s.spool_height = z
+        s.held_roll = 0.0
+        s.held_pitch = 0.0
+        s.step = 0.0
+    elif phase != Phase.PIVOT:  # abort: set down along the ramp reversed
+        s.ramp[0], s.ramp[1] = roll_ref, pitch_ref
+        s.ramp[2], s.ramp[3] = s.rest[3], s.rest[4]
+        s.pivot_time = 0.0
+    s.phase = phase

@@ -13,7 +13,7 @@ import math
 import numpy as np
 
 from controllers.kernel.jit import kernel_inline, kernel_jit
-from controllers.kernel.layout import ABORTED_CANNOT_LEVEL, ABORTED_SLID, PIVOT, SPOOLED
+from controllers.phase import Phase
 
 __all__ = [
     "breakout_ramp",
@@ -248,7 +248,7 @@ def pivot_levers(
 ) -> tuple:
     """(a, L), m: the COM's distance along ``(nx, ny)`` (:func:`pivot_normal`) from the
     pivot feet (``mask``) and the thrust's lever (``controllers.takeoff.pivot_levers``);
-    the rotors' body (x, y) are read from ``allocation`` (16,), A row-major (``tau_x = y_i
+    the rotors' body (x, y) are read from ``allocation`` (4, 4), A (rows ``tau_x = y_i
     T_i``, ``tau_y = -x_i T_i``)."""
     a = -np.inf
     for k in range(4):
@@ -258,7 +258,7 @@ def pivot_levers(
     total = 0.0
     worst = -np.inf
     for i in range(4):
-        g = -allocation[8 + i] * nx + allocation[4 + i] * ny
+        g = -allocation[2, i] * nx + allocation[1, i] * ny
         total += g * g
         worst = max(worst, -g)
     return a, a + total / (4.0 * worst)
@@ -336,16 +336,16 @@ def pivot_step(
     pivot_timeout: float,
     near_level: bool,
     slip_yield: float,
-) -> float:
+) -> int:
     """The phase after one ``PIVOT`` sample (``controllers.takeoff.pivot_step``): slid,
     lift-off (``SPOOLED``), cannot level or still ``PIVOT``."""
     if near_level and slip > slip_yield:
-        return SPOOLED
+        return Phase.SPOOLED
     if slip > slip_limit:
-        return ABORTED_SLID
+        return Phase.ABORTED_SLID
     ready = elapsed >= duration and level_held >= pivot_settle
     if ready and (vertical_velocity <= heave_rise_limit or level_held >= pivot_settle + heave_wait):
-        return SPOOLED
+        return Phase.SPOOLED
     if not ready and elapsed >= duration + pivot_timeout:
-        return ABORTED_CANNOT_LEVEL
-    return PIVOT
+        return Phase.ABORTED_CANNOT_LEVEL
+    return Phase.PIVOT

@@ -129,7 +129,7 @@ def test_attitude_targets_equal_the_reference() -> None:
 def _mixer_row(params: VehicleParams, lo: float, hi: float) -> np.ndarray:
     pid = ChannelSpec(PidGains(1.0, 0.0, 0.0, 0.0))
     spec = CascadeSpec(params, (pid,) * 6, thrust_min=lo, thrust_max=hi, max_tilt=0.3)
-    return pack([spec], 1e-3).P[0]
+    return pack([spec], 1e-3).params[0]
 
 
 @pytest.mark.parametrize("layout", ["x", "+"])

@@ -62,7 +62,7 @@ def test_airmode_matches_linprog(layout: Layout, cap: float) -> None:
     params = VehicleParams(layout=layout)
     mixer = Mixer(params, thrust_min=0.0, thrust_max=HI)
     pid = ChannelSpec(PidGains(1.0, 0.0, 0.0, 0.0))
-    row = pack([CascadeSpec(params, (pid,) * 6, 0.0, HI, max_tilt=0.3)], 1e-3).P[0]
+    row = pack([CascadeSpec(params, (pid,) * 6, 0.0, HI, max_tilt=0.3)], 1e-3).params[0]
     compiled = np.empty(4)
     rng = np.random.default_rng(3)
     for _ in range(150):
@@ -180,7 +180,7 @@ def test_new_pivot_functions_equal_their_reference() -> None:
         n = rt.pivot_normal(roll, pitch, feet)
         assert kt.pivot_normal(roll, pitch, mask) == pytest.approx(n, rel=1e-12, abs=1e-15)
         levers = rt.pivot_levers(n, feet, rotors)
-        got = kt.pivot_levers(*n, mask, cfg.foot[0], allocation.ravel())
+        got = kt.pivot_levers(*n, mask, cfg.foot[0], allocation)
         assert got == pytest.approx(levers, rel=1e-12)
         slope, rotation = abs(roll) + abs(pitch), rng.uniform(0.0, 0.5)
         args = (slope, rotation, 19.6, *levers, 0.14)
