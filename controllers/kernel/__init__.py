@@ -3,7 +3,7 @@
 One implementation of the controllers of Qiao et al. 2022 (LADRC, AP-ADRC, RBF-ADRC)
 and the PID baseline, written with ``numba.njit(cache=True)``:
 
-* ``layout`` -- where parameters, state and switches sit in the per-world arrays;
+* ``layout`` -- the named per-world records: parameters and switches, state;
 * ``blocks`` -- TD (Eq. 13), LESO (Eqs. 18-21), PD law (Eqs. 22-23), yaw wrap, take-over
   offset, attitude targets (Eqs. 10-12);
 * ``channels`` -- ADRC (with AP-ADRC adaptation, Eqs. 24-28) and PID channels;

@@ -34,9 +34,7 @@ from controllers.kernel.layout import (
     R_YAW_ACCEL,
     R_YAW_RATE,
     REFERENCE_WIDTH,
-    network_hidden,
-    network_init,
-    network_weights,
+    networks,
     params,
     state,
 )
@@ -320,13 +318,7 @@ def _step_world(
 def _world(p_row: np.ndarray, s_row: np.ndarray) -> tuple:
     """The records and networks ``(p, s, nets)`` of one world's ``P`` and ``S`` rows."""
     p = params(p_row)
-    hidden = p.hidden
-    nets = (
-        network_init(p_row, hidden),
-        network_weights(s_row, hidden),
-        network_hidden(s_row, hidden),
-    )
-    return p, state(s_row), nets
+    return p, state(s_row), networks(p_row, s_row, p.hidden)
 
 
 @kernel_inline

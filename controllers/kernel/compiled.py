@@ -64,10 +64,9 @@ _RESET_SIGNATURE = (_C, _C, _C, _C, _CI, _C)
 
 
 _V = types.Array(types.float64, 1, "C")
-_M = types.Array(types.float64, 2, "C")
 _PR = numba.from_dtype(layout.PARAMS)
 _SR = numba.from_dtype(layout.STATE)
-_NETS = types.Tuple((types.Array(types.float64, 3, "C"), _M, _M))
+_NETS = types.Tuple((_V, _V, types.int64))
 _TORQUES_SIGNATURE = (_PR, _SR, _NETS, _V, _V, _V)
 _LANDING_SIGNATURE = (types.float64, _PR, _SR, _NETS, _V, _V, _V, _V, _V)
 _GROUND_SIGNATURE = (_PR, _SR, _NETS, _V, _V)

@@ -8,7 +8,8 @@ the kernel reads by name (numba ``Record``; :func:`params`, :func:`state`):
     networks' initial weights and leakage pull, (3, 2, 4 H) (:func:`network_init`).
 ``S`` (N, n_state) float64
     :data:`STATE` (float64 only), then the networks' weights (3, 4 H) and hidden
-    activations (3, H) (:func:`network_weights`, :func:`network_hidden`).
+    activations (3, H) (:func:`network_weights`, :func:`network_hidden`): H differs
+    between batches, the records do not (one compiled kernel).
 ``F`` (N, K) int64
     The ``S`` column of every column of the internals buffer (-1: NaN, a signal this
     world does not have; :func:`state_column`).
@@ -59,6 +60,7 @@ __all__ = [
     "network_hidden",
     "network_init",
     "network_weights",
+    "networks",
     "params",
     "state",
     "state_column",
@@ -297,19 +299,32 @@ def state(row: np.ndarray):
 
 
 @kernel_inline
-def network_init(row: np.ndarray, hidden: int) -> np.ndarray:
-    """(3, 2, 4 H) of a ``P`` row: per network (roll, pitch, yaw) the initial weights W0
-    (``W_in`` row by row, then ``w_out``) and the leakage pull (1 - decay) W0."""
-    return row[N_PARAMS:].reshape(3, 2, 4 * hidden)
+def networks(p_row: np.ndarray, s_row: np.ndarray, hidden: int) -> tuple:
+    """``nets``, the networks of one world: its ``P`` and ``S`` rows and ``hidden`` (H)."""
+    return p_row, s_row, hidden
 
 
 @kernel_inline
-def network_weights(row: np.ndarray, hidden: int) -> np.ndarray:
-    """(3, 4 H) weights of an ``S`` row, ordered as :func:`network_init`'s W0."""
-    return row[N_STATE : N_STATE + 12 * hidden].reshape(3, 4 * hidden)
+def network_init(nets: tuple, k: int) -> tuple:
+    """Network ``k``'s (0 roll, 1 pitch, 2 yaw) initial weights W0 (4 H: ``W_in`` row by
+    row, then ``w_out``) and leakage pull (1 - decay) W0 (4 H): slices of the ``P`` row,
+    (3, 2, 4 H) after :data:`PARAMS`."""
+    p_row, _, hidden = nets
+    start = N_PARAMS + 8 * hidden * k
+    return p_row[start : start + 4 * hidden], p_row[start + 4 * hidden : start + 8 * hidden]
 
 
 @kernel_inline
-def network_hidden(row: np.ndarray, hidden: int) -> np.ndarray:
-    """(3, H) hidden activations h of an ``S`` row."""
-    return row[N_STATE + 12 * hidden :].reshape(3, hidden)
+def network_weights(nets: tuple, k: int) -> np.ndarray:
+    """Network ``k``'s weights (4 H, as W0): the ``S`` row's (3, 4 H) after :data:`STATE`."""
+    _, s_row, hidden = nets
+    start = N_STATE + 4 * hidden * k
+    return s_row[start : start + 4 * hidden]
+
+
+@kernel_inline
+def network_hidden(nets: tuple, k: int) -> np.ndarray:
+    """Network ``k``'s hidden activations h (H): the ``S`` row's (3, H) after the weights."""
+    _, s_row, hidden = nets
+    start = N_STATE + 12 * hidden + hidden * k
+    return s_row[start : start + hidden]

@@ -1,12 +1,11 @@
 """The RBF-ADRC robust network, compiled (Qiao et al. 2022, Eqs. 14-17; online law of
 ``controllers.rbf``).
 
-One network of H hidden units per attitude channel k (0 roll, 1 pitch, 2 yaw). ``nets`` is
-the world's ``(init, weights, hidden)`` (``controllers.kernel.layout``): ``init[k]`` (2, 4
-H) the initial weights W0 and the leakage pull (1 - decay) W0, ``weights[k]`` (4 H) the
-weights (``W_in`` row by row, then ``w_out``), ``hidden[k]`` (H) the activations h; the
-inputs x, t = tanh(O) and the primed flag are the channel's state (``net_x``, ``net_t``,
-``net_primed``).
+One network of H hidden units per attitude channel k (0 roll, 1 pitch, 2 yaw), in the
+world's ``nets`` (``controllers.kernel.layout.networks``): the initial weights W0 and the
+leakage pull (1 - decay) W0 (:func:`~controllers.kernel.layout.network_init`), the weights
+(``W_in`` row by row, then ``w_out``) and the activations h; the inputs x, t = tanh(O) and
+the primed flag are the channel's state (``net_x``, ``net_t``, ``net_primed``).
 """
 
 from __future__ import annotations
@@ -14,6 +13,7 @@ from __future__ import annotations
 import math
 
 from controllers.kernel.jit import kernel_inline, kernel_jit_internal
+from controllers.kernel.layout import network_hidden, network_init, network_weights
 
 __all__ = ["network_reset", "network_update", "weight_norm"]
 
@@ -21,7 +21,7 @@ __all__ = ["network_reset", "network_update", "weight_norm"]
 @kernel_inline
 def weight_norm(nets: tuple, k: int) -> float:
     """sqrt(|W_in|_F^2 + |w_out|^2) of network ``k`` (``RbfNetwork.weight_norm``)."""
-    w = nets[1][k]
+    w = network_weights(nets, k)
     total = 0.0
     for i in range(w.shape[0]):
         total += w[i] * w[i]
@@ -32,7 +32,8 @@ def weight_norm(nets: tuple, k: int) -> float:
 def network_reset(sc, nets: tuple, k: int) -> None:
     """Initial weights, cleared activations (``RbfNetwork.reset``); ``sc``: the channel's
     state."""
-    w0, w, h = nets[0][k, 0], nets[1][k], nets[2][k]
+    w0, _ = network_init(nets, k)
+    w, h = network_weights(nets, k), network_hidden(nets, k)
     for i in range(w.shape[0]):
         w[i] = w0[i]
     for i in range(3):
@@ -49,7 +50,8 @@ def network_update(
 ) -> float:
     """Train on ``error`` with the previous activations, then evaluate; returns u_robust
     (``RbfNetwork.update``). ``pc``, ``sc``: the channel's parameters and state."""
-    pull, w, h = nets[0][k, 1], nets[1][k], nets[2][k]
+    _, pull = network_init(nets, k)
+    w, h = network_weights(nets, k), network_hidden(nets, k)
     hidden = h.shape[0]
     n_in = 3 * hidden
     x = sc.net_x
