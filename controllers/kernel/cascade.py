@@ -27,6 +27,9 @@ from controllers.kernel.layout import (
     M_EULER_RATES,
     M_POSITION,
     M_VELOCITY,
+    N_PARAMS,
+    N_STATE,
+    PARAMS,
     R_ACCELERATION,
     R_POSITION,
     R_VELOCITY,
@@ -34,12 +37,11 @@ from controllers.kernel.layout import (
     R_YAW_ACCEL,
     R_YAW_RATE,
     REFERENCE_WIDTH,
-    networks,
-    params,
-    state,
+    STATE,
 )
 from controllers.kernel.mixer import allocate, mix
 from controllers.kernel.pivot import begin_pivot, filter_pose, pivot_update
+from controllers.kernel.rbf import networks
 from controllers.phase import Phase
 
 __all__ = ["reset", "step"]
@@ -316,9 +318,10 @@ def _step_world(
 
 @kernel_inline
 def _world(p_row: np.ndarray, s_row: np.ndarray) -> tuple:
-    """The records and networks ``(p, s, nets)`` of one world's ``P`` and ``S`` rows."""
-    p = params(p_row)
-    return p, state(s_row), networks(p_row, s_row, p.hidden)
+    """One world's ``(p, s, nets)``: its ``PARAMS`` and ``STATE`` records (views of the
+    rows' first columns, ``controllers.kernel.layout``) and its networks."""
+    p = p_row[:N_PARAMS].view(PARAMS)[0]
+    return p, s_row[:N_STATE].view(STATE)[0], networks(p_row, s_row, p.hidden)
 
 
 @kernel_inline

@@ -32,7 +32,9 @@ fault kernels use it).
 **Cache folder.** numba keys a cached function on its own source file only, so editing a
 block in one module would leave a stale compiled caller from another module in the cache.
 The cache therefore lives in a folder named by a hash of every source file of this
-package and the numba version (:data:`CACHE_DIR`): any edit compiles afresh. Its root is
+package, the kernel's records (``controllers.kernel.layout.RECORDS_KEY``: their fields
+come from the settings dataclasses, outside this package) and the numba version
+(:data:`CACHE_DIR`): any edit compiles afresh. Its root is
 
 1. ``$NUMBA_CACHE_DIR`` if the user set it;
 2. else this package's ``__pycache__`` (numba's own default place) if it is writable;
@@ -60,6 +62,8 @@ from numba.core import config as numba_config
 from numba.core import event, types, typing
 from numba.core.imputils import lower_cast
 from numba.core.registry import CPUDispatcher
+
+from controllers.kernel import layout
 
 __all__ = [
     "CACHE_DIR",
@@ -117,7 +121,9 @@ def source_cache(package_dir: Path, name: str, sources: Sequence[Path], salt: st
     return cache_root(package_dir, os.environ) / f"{name}-{digest.hexdigest()[:16]}"
 
 
-CACHE_DIR = source_cache(_HERE, "kernel", sorted(_HERE.glob("*.py")), salt=numba.__version__)
+CACHE_DIR = source_cache(
+    _HERE, "kernel", sorted(_HERE.glob("*.py")), salt=numba.__version__ + layout.RECORDS_KEY
+)
 """Where the compiled kernel is cached (module docstring)."""
 
 F = TypeVar("F", bound=Callable[..., Any])

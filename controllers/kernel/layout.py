@@ -1,15 +1,15 @@
 """The kernel's per-world records, each field named once: numpy structured dtypes.
 
 The kernel's arrays keep a leading world axis of N rows; each row starts with a record
-the kernel reads by name (numba ``Record``; :func:`params`, :func:`state`):
+the kernel reads by name (numba ``Record``; ``controllers.kernel.cascade`` views it):
 
 ``P`` (N, n_params) float64
     :data:`PARAMS` (written once by ``controllers.kernel.pack``), then the three attitude
-    networks' initial weights and leakage pull, (3, 2, 4 H) (:func:`network_init`).
+    networks' initial weights and leakage pull, (3, 2, 4 H) (``controllers.kernel.rbf``).
 ``S`` (N, n_state) float64
     :data:`STATE` (float64 only), then the networks' weights (3, 4 H) and hidden
-    activations (3, H) (:func:`network_weights`, :func:`network_hidden`): H differs
-    between batches, the records do not (one compiled kernel).
+    activations (3, H): H differs between batches, the records do not (one compiled
+    kernel).
 ``F`` (N, K) int64
     The ``S`` column of every column of the internals buffer (-1: NaN, a signal this
     world does not have; :func:`state_column`).
@@ -23,11 +23,12 @@ Field names copied as-is from a settings dataclass are that dataclass's: the sub
 (:func:`config_fields`), so a new setting is a dataclass field and its use in the kernel.
 Fields cannot overlap (numpy places them).
 
-The records are views of the float rows, not arrays of their own: numba dispatches a
-structured array argument about 0.4 us slower than a float one per call, and the arrays
-the compiled loop passes through stay plain. Measured against the flat-offset layout on
-the same 2-core machine: first compile 18 s (before 18 s), ``CompiledCascade.step``
-rbf-adrc N = 1 8.9 us per call (before 8.9 us).
+The records are views of the float rows, not arrays of
+their own: numba dispatches a structured-array argument about 0.4 us slower per call than
+a float one, and the arrays ``cascade.step`` takes (and the compiled loop passes through)
+stay plain. Measured against flat hand-numbered offsets, the same 2-core machine under
+load 2-4: first compile (empty cache) 18-25 s CPU against 18-21 s; ``cascade.step`` in
+compiled code 2.3 us per world-step against 2.6 (rbf-adrc), 1.9 against 2.1 (ladrc).
 """
 
 from __future__ import annotations
@@ -39,7 +40,6 @@ import numpy as np
 
 from controllers.adaptive import AdaptiveGainConfig
 from controllers.channel import AdrcGains
-from controllers.kernel.jit import kernel_inline
 from controllers.landing import LandingConfig
 from controllers.pid import PidGains
 from controllers.rbf import RbfConfig
@@ -53,16 +53,11 @@ __all__ = [
     "OWN_SIGNALS",
     "PARAMS",
     "PID_SIGNALS",
+    "RECORDS_KEY",
     "REFERENCE_WIDTH",
     "STATE",
     "Layout",
     "config_fields",
-    "network_hidden",
-    "network_init",
-    "network_weights",
-    "networks",
-    "params",
-    "state",
     "state_column",
 ]
 
@@ -242,6 +237,9 @@ N_PARAMS = PARAMS.itemsize // 8
 """Columns of ``P`` the :data:`PARAMS` record spans."""
 N_STATE = STATE.itemsize // 8
 """Columns of ``S`` the :data:`STATE` record spans."""
+RECORDS_KEY = repr((PARAMS.descr, STATE.descr))
+"""Every field's name, type and place: the compiled kernel's cache is keyed on it
+(``controllers.kernel.jit.CACHE_DIR``), as its fields come from the settings dataclasses."""
 
 ADRC_SIGNALS = {
     name: name
@@ -284,47 +282,3 @@ class Layout:
     def n_flags(self) -> int:
         """Columns of ``F``: the internals columns."""
         return self.n_internals
-
-
-@kernel_inline
-def params(row: np.ndarray):
-    """The :data:`PARAMS` record of a ``P`` row (a view)."""
-    return row[:N_PARAMS].view(PARAMS)[0]
-
-
-@kernel_inline
-def state(row: np.ndarray):
-    """The :data:`STATE` record of an ``S`` row (a view)."""
-    return row[:N_STATE].view(STATE)[0]
-
-
-@kernel_inline
-def networks(p_row: np.ndarray, s_row: np.ndarray, hidden: int) -> tuple:
-    """``nets``, the networks of one world: its ``P`` and ``S`` rows and ``hidden`` (H)."""
-    return p_row, s_row, hidden
-
-
-@kernel_inline
-def network_init(nets: tuple, k: int) -> tuple:
-    """Network ``k``'s (0 roll, 1 pitch, 2 yaw) initial weights W0 (4 H: ``W_in`` row by
-    row, then ``w_out``) and leakage pull (1 - decay) W0 (4 H): slices of the ``P`` row,
-    (3, 2, 4 H) after :data:`PARAMS`."""
-    p_row, _, hidden = nets
-    start = N_PARAMS + 8 * hidden * k
-    return p_row[start : start + 4 * hidden], p_row[start + 4 * hidden : start + 8 * hidden]
-
-
-@kernel_inline
-def network_weights(nets: tuple, k: int) -> np.ndarray:
-    """Network ``k``'s weights (4 H, as W0): the ``S`` row's (3, 4 H) after :data:`STATE`."""
-    _, s_row, hidden = nets
-    start = N_STATE + 4 * hidden * k
-    return s_row[start : start + 4 * hidden]
-
-
-@kernel_inline
-def network_hidden(nets: tuple, k: int) -> np.ndarray:
-    """Network ``k``'s hidden activations h (H): the ``S`` row's (3, H) after the weights."""
-    _, s_row, hidden = nets
-    start = N_STATE + 12 * hidden + hidden * k
-    return s_row[start : start + hidden]

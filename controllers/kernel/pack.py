@@ -3,7 +3,10 @@
 Every derived number (observer gains, dt^2 / 2, b0 dt, tan of the tilt limit, the mixer
 inverse, the network's initial weights and leakage pull ...) is computed here once, with
 the expressions the scalar reference objects use in their constructors, so the compiled
-kernel starts from the same doubles.
+kernel starts from the same doubles. The settings sub-records are copied by field name
+(:func:`_copy`). ``P`` starts as NaN and :func:`pack` refuses to return a field left
+unset (:func:`unset_fields`); a setting a world does not use (no landing, a PID channel's
+ADRC gains) is 0.
 """
 
 from __future__ import annotations

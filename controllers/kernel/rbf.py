@@ -1,21 +1,63 @@
 """The RBF-ADRC robust network, compiled (Qiao et al. 2022, Eqs. 14-17; online law of
 ``controllers.rbf``).
 
-One network of H hidden units per attitude channel k (0 roll, 1 pitch, 2 yaw), in the
-world's ``nets`` (``controllers.kernel.layout.networks``): the initial weights W0 and the
-leakage pull (1 - decay) W0 (:func:`~controllers.kernel.layout.network_init`), the weights
-(``W_in`` row by row, then ``w_out``) and the activations h; the inputs x, t = tanh(O) and
-the primed flag are the channel's state (``net_x``, ``net_t``, ``net_primed``).
+One network of H hidden units per attitude channel k (0 roll, 1 pitch, 2 yaw). ``nets`` is
+the world's ``(P row, S row, H)`` (:func:`networks`): after the ``PARAMS`` record the
+initial weights W0 and the leakage pull (1 - decay) W0, (3, 2, 4 H); after the ``STATE``
+record the weights (3, 4 H: ``W_in`` row by row, then ``w_out``) and the activations h
+(3, H), each network's part a slice (``controllers.kernel.layout``); the inputs x,
+t = tanh(O) and the primed flag are the channel's state (``net_x``, ``net_t``,
+``net_primed``).
 """
 
 from __future__ import annotations
 
 import math
 
-from controllers.kernel.jit import kernel_inline, kernel_jit_internal
-from controllers.kernel.layout import network_hidden, network_init, network_weights
+import numpy as np
 
-__all__ = ["network_reset", "network_update", "weight_norm"]
+from controllers.kernel.jit import kernel_inline, kernel_jit_internal
+from controllers.kernel.layout import N_PARAMS, N_STATE
+
+__all__ = [
+    "network_hidden",
+    "network_init",
+    "network_reset",
+    "network_update",
+    "network_weights",
+    "networks",
+    "weight_norm",
+]
+
+
+@kernel_inline
+def networks(p_row: np.ndarray, s_row: np.ndarray, hidden: int) -> tuple:
+    """``nets`` of one world: its ``P`` and ``S`` rows and ``hidden`` (H)."""
+    return p_row, s_row, hidden
+
+
+@kernel_inline
+def network_init(nets: tuple, k: int) -> tuple:
+    """Network ``k``'s initial weights W0 (4 H) and leakage pull (1 - decay) W0 (4 H)."""
+    p_row, _, hidden = nets
+    start = N_PARAMS + 8 * hidden * k
+    return p_row[start : start + 4 * hidden], p_row[start + 4 * hidden : start + 8 * hidden]
+
+
+@kernel_inline
+def network_weights(nets: tuple, k: int) -> np.ndarray:
+    """Network ``k``'s weights (4 H, ordered as W0)."""
+    _, s_row, hidden = nets
+    start = N_STATE + 4 * hidden * k
+    return s_row[start : start + 4 * hidden]
+
+
+@kernel_inline
+def network_hidden(nets: tuple, k: int) -> np.ndarray:
+    """Network ``k``'s hidden activations h (H)."""
+    _, s_row, hidden = nets
+    start = N_STATE + 12 * hidden + hidden * k
+    return s_row[start : start + hidden]
 
 
 @kernel_inline

@@ -6,12 +6,14 @@ from __future__ import annotations
 import dataclasses
 import itertools
 import math
+from pathlib import Path
 
+import numba
 import numpy as np
 import pytest
 
 from controllers.config import load_parameter_set
-from controllers.kernel import layout
+from controllers.kernel import jit, layout
 from controllers.kernel.pack import pack, unset_fields
 from controllers.landing import LandingConfig
 from controllers.spec import cascade_spec
@@ -122,3 +124,12 @@ def test_internals_columns_name_their_fields() -> None:
             signals = layout.PID_SIGNALS if spec.channels[c].is_pid else layout.ADRC_SIGNALS
             assert column == layout.state_column(signals[signal], c)
     assert layout.state_column("phase") == 0
+
+
+def test_the_kernel_cache_is_keyed_on_the_records() -> None:
+    """A settings field added outside the kernel's files changes the records, and with
+    them the cache folder (a stale kernel would read the old offsets)."""
+    assert "pivot_hold" in layout.RECORDS_KEY and "wait_max" in layout.RECORDS_KEY
+    sources = sorted(Path(jit.__file__).parent.glob("*.py"))
+    salt = numba.__version__ + layout.RECORDS_KEY
+    assert jit.source_cache(Path(jit.__file__).parent, "kernel", sources, salt) == jit.CACHE_DIR
