@@ -25,10 +25,12 @@ Fields cannot overlap (numpy places them).
 
 The records are views of the float rows, not arrays of their own: numba dispatches a
 structured-array argument about 0.4 us slower per call than a float one, and the arrays
-``cascade.step`` takes (and the compiled loop passes through) stay plain. Measured against flat hand-numbered offsets on the same 2-core machine
-under load 2-5: first compile (empty cache, two processes) 19-26 s CPU against 19-23 s;
-``cascade.step`` in compiled code (best of 7) 2.1 us per world-step against 2.4
-(rbf-adrc), 1.8 against 1.9 (ladrc).
+``cascade.step`` takes (and the compiled loop passes through) stay plain.
+
+Measured against flat hand-numbered offsets on the same 2-core machine under load 2-5:
+first compile (empty cache, two processes) 19-26 s CPU against 19-23 s; ``cascade.step``
+in compiled code (best of 7) 2.1 us per world-step against 2.4 (rbf-adrc), 1.8 against
+1.9 (ladrc).
 """
 
 from __future__ import annotations
