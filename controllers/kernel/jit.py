@@ -17,7 +17,7 @@ fault kernels use it).
 * no C-callable ``cfunc`` wrapper (no function here is passed as a first-class function);
 * no CPython wrapper for the internal functions (:func:`kernel_jit_internal`): boxing and
   unboxing of every argument is lowered, optimised and emitted only for what Python calls.
-  Calling an internal function from Python raises ``TypeError``;
+  Called from Python, an internal function runs as Python (its ``py_func``);
 * small helpers (:func:`kernel_inline`) are inlined into their callers (numba
   ``inline="always"``, the same operations in the same order) instead of being compiled,
   optimised and emitted as functions of their own, and again inside every caller's module;
@@ -171,14 +171,12 @@ class KernelDispatcher(CPUDispatcher):
 
 
 class _InternalDispatcher(KernelDispatcher):
-    """A :class:`KernelDispatcher` without a CPython wrapper: compiled code calls it, Python
-    cannot."""
+    """A :class:`KernelDispatcher` without a CPython wrapper: compiled code calls the
+    compiled function; a call from Python runs its Python source (tests call the kernel's
+    own functions this way, and a debugger steps into them)."""
 
     def __call__(self, *args: Any, **kws: Any) -> Any:
-        raise TypeError(
-            f"{self.py_func.__qualname__} is compiled without a Python entry point "
-            "(kernel_jit_internal); call it from compiled code, or give it @kernel_jit"
-        )
+        return self.py_func(*args, **kws)
 
 
 def cached_jit(

@@ -53,10 +53,7 @@ import tiny
 compiled = tiny.ensure()
 print(compiled, tiny.caller(3.0), tiny.twice(4.0), tiny.total(np.array([1.0, 2.0, 3.0, 4.0])))
 print(len(tiny.pick.signatures) <= 1)  # one signature, not one per constant index
-try:
-    tiny.pick(np.ones(3), 0)
-except TypeError:
-    print("internal")
+print(tiny.pick(np.array([5.0, 6.0]), 1))  # an internal function from Python runs as Python
 """
 
 
@@ -75,8 +72,8 @@ def test_background_entry_literal_arguments_and_internal_functions(tmp_path: Pat
 
     first, second = run(), run()
     # 1 + 2 + 10 * 3 + 100 * 4; caller(3) = 2 * 3 + 1 through the second process's twice
-    assert first.stdout.split() == ["True", "7.0", "8.0", "433.0", "True", "internal"]
+    assert first.stdout.split() == ["True", "7.0", "8.0", "433.0", "True", "6.0"]
     assert first.stderr.splitlines().count(COMPILE_MESSAGE) == 1
-    assert second.stdout.split() == ["False", "7.0", "8.0", "433.0", "True", "internal"]
+    assert second.stdout.split() == ["False", "7.0", "8.0", "433.0", "True", "6.0"]
     assert COMPILE_MESSAGE not in second.stderr
     assert list((tmp_path / "cache").glob("kernel-*/*/*twice*.nbi"))  # written by the second
