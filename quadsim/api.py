@@ -4,7 +4,7 @@ Everything here is re-exported by ``quadsim`` (lazily, so ``import quadsim`` sta
 
     import quadsim
 
-    result = quadsim.run("tilted_deck", overrides=["deck.roll_deg=20"], seed=3)
+    result = quadsim.run("tilted_deck", overrides=["deck.roll_deg=10"], seed=3)
     z = quadsim.arrays(result)["position"][:, 2]          # m, one row per controller step
     scores = quadsim.evaluate(result)                      # quadsim.analysis.metrics schema
     runs = quadsim.compare_controllers("hover", ["ladrc", "pid"], duration=5.0)

@@ -112,3 +112,14 @@ def test_repository_paths_in_docs_exist(page: Path) -> None:
     ]
     missing = [n for n in sources if not (ROOT / n).exists()]
     assert not missing, missing
+
+
+def test_the_python_example_runs_and_its_take_off_is_clean() -> None:
+    """The README's Python block, run as written: the take-off it shows is a clean one."""
+    block = re.search(r"```python\n(.*?)```", README.read_text(encoding="utf-8"), re.S)
+    assert block is not None
+    names: dict = {}
+    exec(compile(block.group(1), "README.md", "exec"), names)
+    assert names["scores"]["takeoff"]["clean"] is True
+    assert names["tel"]["time"][-1] > 11.9  # the whole 12 s run
+    assert set(names["runs"]) == {"ladrc", "pid"}
