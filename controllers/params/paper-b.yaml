@@ -115,13 +115,12 @@ adaptation:
 # eta in 1/s; input_scale = typical (e1 rad, e2 rad/s, y rad); seed fixes W_in.
 # * S = 5 rad/s^2: the size of the paper's case-3 step ("final value 5"), so the robust
 #   term can cover the disturbance while the LESO (omega_o = 50 rad/s) is still catching up;
-#   the old S = 2 with eta = 1 never left ~0 (|u_robust| < 0.03, measured);
 # * eta = 300 1/s: the step's observer transient lasts ~0.1 s, so the output weights must
-#   move O(1) in ~100 samples; eta = 1 moved them by ~1e-3 (measured);
+#   move O(1) in ~100 samples;
 # * input_scale e1 = 0.01 rad, the paper's +-0.01 band (the training error is s / s1);
 # * leakage 0.01 (decay eta lambda = 3 1/s, towards the initial weights): the network
 #   forgets a disturbance ~0.3 s after it is gone, so the step's learning does not bias the
-#   noise window; weight_bound 5 as before.
+#   noise window; weight_bound 5.
 network:
   roll: {hidden: 6, output_scale: 5.0, learning_rate: 300.0, weight_bound: 5.0, leakage: 0.01, input_scale: [0.01, 0.5, 0.5], seed: 1, weights_file: null}
   pitch: {hidden: 6, output_scale: 5.0, learning_rate: 300.0, weight_bound: 5.0, leakage: 0.01, input_scale: [0.01, 0.5, 0.5], seed: 2, weights_file: null}

@@ -103,8 +103,8 @@ pid:  # poles at (s + w)^3: kp = 3 w^2, ki = w^3, kd = 3 w; derivative_tau in s
 # * gamma_p = 50 1/s, sigma_p = 100 1/s (sigma dt = 0.1 < 1): case 2's only tracking
 #   transient is the start from rest against a moving reference and lasts ~0.09 s (the tilt
 #   limit binds for ~0.05 s), so Kp must be able to reach its bound in ~10 ms
-#   (0.5 K0 / (gamma K0)) and return within ~10 ms once the error is small. The old
-#   gamma = 0.5 1/s moved Kp by < 1 % in that transient: AP-ADRC was LADRC (measured);
+#   (0.5 K0 / (gamma K0)) and return within ~10 ms once the error is small (at 0.5 1/s
+#   it would barely move and AP-ADRC would fly as LADRC);
 # * gamma_d = 0: reading B's position loops are overdamped (zeta = 1.3 / 1.8 / 1.1), so
 #   their slow pole ~ Kp / Kd; raising Kd slows it (measured: adapting Kd as well gives
 #   6 % more IAE than Kp alone). Kd stays at Table 2's value;
