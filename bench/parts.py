@@ -51,8 +51,8 @@ EXTRA = 4
 
 @numba.njit
 def _variant(
-    k0, k1, kt, timing, noise, mujoco_ptrs, warning, controller, faults, observed, physics,
-    plant, record, extra,
+    k0, k1, kt, timing, noise, mujoco_ptrs, warning, controller, faults, observed, mj, plant,
+    recording, warned, extra,
 ):  # fmt: skip
     """:func:`quadsim.sim.compiled_loop.run_periods` with part ``p`` (:data:`PARTS`) done
     ``extra[p]`` more times per period."""
@@ -60,19 +60,14 @@ def _variant(
     samples, j0, stride = noise
     step_fn, model, data = mujoco_ptrs
     P, S, F, forces, internals, recorded = controller
-    truth, measured, reference = observed
-    qpos, qvel, ctrl, qfrc_applied, xfrc_applied, mass, actuator_force, constraint = physics
-    table, ref_table, index, params, state, flags, alive, periods, surfaces, site_pos = plant[:10]
-    no_warning, warned = plant[10], plant[11]
-    rows, times, airborne, rows_internals = record
+    commands = kernels.Commands(forces, forces, recorded)
+    measured, reference = observed.measured, observed.reference
+    no_warning, seen_warning = warned
     S2, F2, forces2, internals2 = S.copy(), F.copy(), forces.copy(), internals.copy()
     for k in range(k0, k1):
         kk = k - kt
         for _ in range(1 + extra[0]):
-            kernels.observe(
-                kk, j0 + (k - k0) * stride, qpos, qvel, index, params, samples, truth,
-                measured, ref_table, reference,
-            )  # fmt: skip
+            kernels.observe(kk, j0 + (k - k0) * stride, samples, mj, plant, observed)
         t = k * dt
         for _ in range(extra[1]):
             S2[:] = S
@@ -81,23 +76,11 @@ def _variant(
         cascade.step(t, measured, reference, P, S, F, forces, internals)
         r = k // every if k % every == 0 else -1
         for _ in range(1 + extra[2]):
-            out = kernels.act(
-                k, t, kk, r, forces, forces, recorded, truth, measured, reference, qpos, qvel,
-                ctrl, qfrc_applied, xfrc_applied, mass, actuator_force, table, index, params,
-                state, flags, alive, periods, surfaces, site_pos, rows, times, airborne,
-                rows_internals,
-            )  # fmt: skip
+            out = kernels.act(k, t, kk, r, commands, observed, mj, plant, recording)
         for _ in range(extra[3]):
-            kernels._before_step(
-                0, kk, qpos, qvel, qfrc_applied, xfrc_applied, mass, actuator_force, table,
-                index, params, state, alive, surfaces, site_pos,
-            )  # fmt: skip
+            kernels._before_step(0, kk, mj, plant)
         for _ in range(extra[4] if r >= 0 else 0):
-            kernels._record(
-                r, 0, t, kk, forces, recorded, truth, measured, reference, qpos,
-                actuator_force, table, index, state, flags, rows, times, airborne,
-                rows_internals,
-            )  # fmt: skip
+            kernels._record(r, 0, t, kk, commands, observed, mj, plant, recording)
         if out != 0:
             return k, 1 | (out << 1)
         envelope = k % health_every == 0
@@ -106,16 +89,12 @@ def _variant(
             last = j == substeps - 1
             seen = no_warning
             if envelope and last:
-                warned[0] = False
+                seen_warning[0] = False
                 for w in range(warning.shape[0]):
-                    warned[0] = warned[0] or warning[w] != 0
-                seen = warned
+                    seen_warning[0] = seen_warning[0] or warning[w] != 0
+                seen = seen_warning
             for _ in range(1 + extra[5]):
-                out = kernels.after_step(
-                    j, last, t + j * h + h, kk, envelope, qpos, qvel, qfrc_applied,
-                    xfrc_applied, mass, constraint, actuator_force, table, index, params,
-                    state, flags, alive, seen, surfaces, site_pos,
-                )  # fmt: skip
+                out = kernels.after_step(j, last, t + j * h + h, kk, envelope, seen, mj, plant)
         if out & 1:
             return k, 2
     return k1 - 1, 0

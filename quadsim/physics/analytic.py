@@ -23,7 +23,6 @@ manoeuvre and returns the gaps; ``quadsim crosscheck`` prints it.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
 from enum import StrEnum
 from typing import NamedTuple
@@ -121,20 +120,6 @@ def _quat_matrix(q: np.ndarray) -> np.ndarray:
     )
 
 
-def _euler_matrix(eta: np.ndarray) -> np.ndarray:
-    """``Rz(psi) Ry(theta) Rx(phi)`` of one (roll, pitch, yaw) triple, (3, 3)."""
-    cf, sf = math.cos(eta[0]), math.sin(eta[0])
-    ct, st = math.cos(eta[1]), math.sin(eta[1])
-    cp, sp = math.cos(eta[2]), math.sin(eta[2])
-    return np.array(
-        [
-            [cp * ct, cp * st * sf - sp * cf, cp * st * cf + sp * sf],
-            [sp * ct, sp * st * sf + cp * cf, sp * st * cf - cp * sf],
-            [-st, ct * sf, ct * cf],
-        ]
-    )
-
-
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.array(
         [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
@@ -192,7 +177,7 @@ class AnalyticQuadrotor:
         self, x: np.ndarray, wrench: np.ndarray, f_ext: np.ndarray, t_ext: np.ndarray
     ) -> np.ndarray:
         v, eta, deta = x[3:6], x[6:9], x[9:12]
-        R = _euler_matrix(eta)
+        R = euler_zyx_to_matrix(eta[0], eta[1], eta[2])
         p1, p2, p3 = self._inertia
         dphi, dtheta, dpsi = deta
         gyro = np.array(

@@ -14,8 +14,9 @@ Conventions (see also ``controllers/interface.py``):
   here takes and returns wxyz unless its name says otherwise.
 
 All functions accept a single value or a stack of them (leading dimensions broadcast). The
-loop's per-step measurement is the compiled form of the same formulas
-(:func:`quadsim.physics.kernels.measure`, tested against these).
+plant's compiled code uses the scalar forms of the same formulas
+(:mod:`quadsim.physics.rotation_kernels`: the wrap, the Z-Y-X and quaternion matrices;
+:func:`quadsim.physics.kernels.measure`), tested against these.
 """
 
 from __future__ import annotations
@@ -82,12 +83,17 @@ def euler_zyx_to_matrix(roll: ArrayLike, pitch: ArrayLike, yaw: ArrayLike) -> np
     cf, sf = np.cos(phi), np.sin(phi)
     ct, st = np.cos(theta), np.sin(theta)
     cp, sp = np.cos(psi), np.sin(psi)
-    rows = [
-        [cp * ct, cp * st * sf - sp * cf, cp * st * cf + sp * sf],
-        [sp * ct, sp * st * sf + cp * cf, sp * st * cf - cp * sf],
-        [-st, ct * sf, ct * cf],
-    ]
-    return np.stack([np.stack(r, axis=-1) for r in rows], axis=-2)
+    R = np.empty((*phi.shape, 3, 3))
+    R[..., 0, 0] = cp * ct
+    R[..., 0, 1] = cp * st * sf - sp * cf
+    R[..., 0, 2] = cp * st * cf + sp * sf
+    R[..., 1, 0] = sp * ct
+    R[..., 1, 1] = sp * st * sf + cp * cf
+    R[..., 1, 2] = sp * st * cf - cp * sf
+    R[..., 2, 0] = -st
+    R[..., 2, 1] = ct * sf
+    R[..., 2, 2] = ct * cf
+    return R
 
 
 def matrix_to_euler_zyx(R: ArrayLike) -> np.ndarray:

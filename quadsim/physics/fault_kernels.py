@@ -18,18 +18,20 @@ entry, 1 while a stuck rotor holds a force, and that force (N). ``last`` (N, LAS
 the last measurement handed to the controller (15) and 1 once there is one. ``limits``
 (N, 2): the (low, high) per-rotor thrust (N) of the actuators.
 
-Compiled into a cache folder keyed by this file (``controllers.kernel.jit.source_cache``);
-nothing here calls into another file.
+Compiled into a cache folder keyed by :data:`SOURCES` (``controllers.kernel.jit.source_cache``):
+this file and :mod:`quadsim.physics.rotation_kernels`, whose :func:`wrap_angle` is inlined
+here.
 """
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
 import numpy as np
 
 from controllers.kernel.jit import JitFamily, source_cache
+from quadsim.physics import rotation_kernels
+from quadsim.physics.rotation_kernels import wrap_angle
 
 __all__ = [
     "BIAS",
@@ -37,13 +39,16 @@ __all__ = [
     "FAULT_WIDTH",
     "LAST_WIDTH",
     "LOSS",
+    "SOURCES",
     "STUCK",
     "actuate",
     "sense",
 ]
 
 _HERE = Path(__file__).resolve()
-_CACHE = source_cache(_HERE.parent, "faults", (_HERE,))
+SOURCES = (Path(rotation_kernels.__file__).resolve(), _HERE)
+"""The source files of the compiled code of this module (its cache key)."""
+_CACHE = source_cache(_HERE.parent, "faults", SOURCES)
 
 
 _JIT = JitFamily(_CACHE)
@@ -109,7 +114,7 @@ def sense(t: float, measured: np.ndarray, table: np.ndarray, last: np.ndarray) -
             for a in range(3):
                 out[a] += sum_p[a]
                 out[6 + a] += sum_e[a]
-            out[8] = math.pi - (math.pi - out[8]) % (2.0 * math.pi)
+            out[8] = wrap_angle(out[8])
         if last[i, 15] != 0.0:
             for c in range(4):
                 if frozen[c]:

@@ -112,11 +112,12 @@ def _deck_joints_standard(m: mujoco.MjModel, deck: int) -> bool:
     )
 
 
-def ray_surfaces(m: mujoco.MjModel) -> tuple[np.ndarray, bool]:
-    """The surfaces of ``m`` for :func:`quadsim.physics.kernels.surface_ray`: (G, SURFACE_WIDTH)
-    rows (every upright deck box, hidden ones marked, and every visible plane fixed in the
-    world), and whether they are all the geometry a ground-effect ray can hit (module
-    docstring; if not, the plant casts ``mj_ray``)."""
+def ray_surfaces(m: mujoco.MjModel) -> tuple[np.recarray, bool]:
+    """The surfaces of ``m`` for :func:`quadsim.physics.kernels.surface_ray`: (G,)
+    :data:`quadsim.physics.kernels.SURFACE` records (every upright deck box, hidden ones
+    marked, and every visible plane fixed in the world), and whether they are all the
+    geometry a ground-effect ray can hit (module docstring; if not, the plant casts
+    ``mj_ray``)."""
     vehicle, deck = m.body("quadrotor").id, m.body("deck").id
     analytic = _deck_joints_standard(m, deck)
     rows = []
@@ -125,24 +126,22 @@ def ray_surfaces(m: mujoco.MjModel) -> tuple[np.ndarray, bool]:
         if body == vehicle:
             continue
         visible = _visible(m, g)
-        row = np.zeros(kernels.SURFACE_WIDTH)
-        row[kernels.G_POS : kernels.G_POS + 3] = m.geom_pos[g]
-        row[kernels.G_SIZE : kernels.G_SIZE + 3] = m.geom_size[g]
         upright = np.array_equal(m.geom_quat[g], [1.0, 0.0, 0.0, 0.0])
         if body == deck and kind == mujoco.mjtGeom.mjGEOM_BOX and upright:
-            row[kernels.G_KIND] = kernels.DECK_BOX if visible else kernels.HIDDEN_DECK_BOX
-            rows.append(row)
+            box = kernels.DECK_BOX if visible else kernels.HIDDEN_DECK_BOX
+            rows.append((box, m.geom_pos[g], m.geom_size[g], np.zeros((3, 3))))
         elif not visible:
             continue
         elif body == 0 and kind == mujoco.mjtGeom.mjGEOM_PLANE:
             mat = np.zeros(9)
             mujoco.mju_quat2Mat(mat, m.geom_quat[g])
-            row[kernels.G_KIND] = kernels.PLANE
-            row[kernels.G_MAT :] = mat
-            rows.append(row)
+            rows.append((kernels.PLANE, m.geom_pos[g], m.geom_size[g], mat.reshape(3, 3)))
         else:
             analytic = False
-    return np.array(rows).reshape(len(rows), kernels.SURFACE_WIDTH), analytic
+    surfaces = kernels.records(kernels.SURFACE, len(rows))
+    for g, row in enumerate(rows):
+        surfaces[g] = row
+    return surfaces, analytic
 
 
 class GroundEffect:

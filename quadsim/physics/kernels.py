@@ -15,11 +15,24 @@ into, the MuJoCo state of a :class:`quadsim.sim.plant.Plant` (one ``MjData`` or 
 * the run's health checks, one code per world (:data:`HEALTH`, :func:`after_step`);
 * :func:`surface_ray`: the exact ray distance to the floor plane and the deck boxes (what
   ``mj_ray`` returns for them, without the kinematics);
+* :func:`drive_deck`: the deck's commanded pose, rates and ``M_deck qdd_deck`` into its
+  joints (the one implementation: ``World.set_deck_state`` calls it too);
 * :func:`observe`, :func:`act` and :func:`after_step`: one control period of the plant in
-  three calls on preallocated arrays (:mod:`quadsim.sim.plant` packs them; their column
-  layouts are the ``P_*``, ``S_*``, ``F_*`` and ``I_*`` constants below).
+  three calls on preallocated arrays, grouped (:class:`MjViews`, :class:`PlantArrays`,
+  :class:`Commands`, :class:`Observed`, :class:`Recording`) and packed by
+  :mod:`quadsim.sim.plant`.
 
-The fused kernels call the small ones, and two array kernels of their own modules:
+Layouts. The plant's per-world numbers are numpy structured arrays (numba Records), one
+named field per quantity: :data:`INDEX` (MuJoCo addresses), :data:`PARAMS` (per-world
+constants), :data:`STATE` (what the kernels carry from step to step), :data:`SURFACE`
+(what a ground-effect ray can hit) and :data:`TABLE_ROW` (a view of the time tables'
+physics rows). A field is read as ``params[i].max_height``; numpy places the fields, so
+none overlap. They are ``numpy.recarray`` so that the same attribute access runs as
+Python under ``NUMBA_DISABLE_JIT=1``.
+
+The fused kernels call the small ones, the scalar rotation kernels
+(:mod:`quadsim.physics.rotation_kernels`: the angle wrap, the Z-Y-X and quaternion
+matrices), and two array kernels of their own modules:
 :func:`quadsim.physics.channel_wrench.channel_wrench_into` (body-frame channel
 accelerations) and :func:`quadsim.physics.aerodynamics.aerodynamic_force_into` (the wind's
 force). numba keys a cached function on its own source file only (a caller would keep a
@@ -30,6 +43,7 @@ in a folder named by a hash of all of :data:`SOURCES` (:data:`_JIT`).
 from __future__ import annotations
 
 import math
+from collections import namedtuple
 from pathlib import Path
 
 import numpy as np
@@ -38,25 +52,42 @@ from controllers.kernel.jit import JitFamily, source_cache
 from quadsim.physics import aerodynamics, channel_wrench, rotation_kernels
 from quadsim.physics.aerodynamics import aerodynamic_force_into
 from quadsim.physics.channel_wrench import FRAME_BODY, channel_wrench_into
+from quadsim.physics.rotation_kernels import (
+    deck_matrix_entries,
+    quat_matrix_entries,
+    wrap_angle,
+)
 
 __all__ = [
     "BELOW_FLOOR",
     "FLOOR_FORCE_EPS",
     "HEALTH",
+    "INDEX",
+    "PARAMS",
     "ROW_WIDTH",
     "SOURCES",
+    "STATE",
+    "SURFACE",
+    "TABLE_ROW",
+    "Commands",
+    "MjViews",
+    "Observed",
+    "PlantArrays",
+    "Recording",
     "act",
     "after_step",
     "contact_forces",
+    "drive_deck",
     "ground_effect_wrench",
     "liftoff_update",
     "measure",
     "observe",
     "obstacle_top",
+    "records",
     "rotor_rays",
     "surface_ray",
+    "table_rows",
     "thrust_factor",
-    "wrap",
 ]
 
 SOURCES = (
@@ -88,10 +119,132 @@ TIME_EPS = 1e-9
 come out a few ulps short."""
 
 
-@_jit_inline
-def wrap(angle: float) -> float:
-    """``angle`` (rad) wrapped into (-pi, pi]: ``pi - ((pi - angle) mod 2 pi)``."""
-    return math.pi - (math.pi - angle) % (2.0 * math.pi)
+def _layout(*fields: tuple) -> np.dtype:
+    """A C-aligned record of ``(name, type[, shape])`` fields, placed by numpy (disjoint)."""
+    return np.dtype(list(fields), align=True)
+
+
+INDEX = _layout(
+    ("qadr", np.int64),  # the vehicle's free joint: qpos address (position, quaternion w, x, y, z)
+    ("vadr", np.int64),  # ... and dof address (world velocity, body rates)
+    ("body", np.int64),  # the vehicle body (xfrc_applied row)
+    ("analytic", np.bool_),  # SURFACE rows are all a ground-effect ray can hit (else mj_ray)
+    ("deck_qpos", np.int64, 3),  # deck (heave, roll, pitch) joints' qpos addresses
+    ("deck_dof", np.int64, 3),  # ... and dofs
+    ("actuator", np.int64, 4),  # rotor actuators 1..4
+    ("deck_mass", np.int64, (3, 3)),  # data.M (CSR) addresses of the deck block, -1: zero
+)
+"""Addresses into the MuJoCo arrays, one record for all worlds (one MjData layout)."""
+
+PARAMS = _layout(
+    ("threshold", np.float64),  # N, lift-off detector threshold
+    ("hold_time", np.float64),  # s, ... and hold time (liftoff_update)
+    ("max_distance", np.float64),  # m, flight envelope
+    ("max_speed", np.float64),  # m/s
+    ("n_steps", np.int64),  # control periods of the run
+    ("noise", np.bool_),  # sensor noise on
+    ("origin", np.float64, 3),  # m, the world point the reference is relative to
+    ("deck_enabled", np.bool_),  # the deck collides (else its normal force reads 0)
+    ("deck_z0", np.float64),  # m, deck body's rest height
+    ("deck_xy", np.float64, 2),  # m, ... and rest x, y
+    ("static_top", np.float64),  # m, static geoms' top (obstacle_top; inf: not bounded)
+    ("deck_reach", np.float64),  # m, reach of the deck's geoms that are not boxes
+    ("ground_effect", np.bool_),  # the ground effect on
+    ("rotor_radius", np.float64),  # m, R of Cheeseman-Bennett Eq. 8 (thrust_factor)
+    ("max_factor", np.float64),  # the clip of T_ge / T near the surface
+    ("max_height", np.float64),  # m, rotor height above which T_ge / T = 1
+    ("clear_height", np.float64),  # m, COM clearance over obstacle_top: all rotors out of reach
+    ("scale", np.float64, 6),  # (m, m, m, p1, p2, p3) of the true vehicle (channel_wrench_into)
+    ("aerodynamics", np.bool_),  # the aerodynamic model on
+    ("aero", np.float64, 4),  # its (k_T, c_x, c_y, c_z) (aerodynamics.coefficients)
+)
+"""Per-world constants of a run, (N,) records."""
+
+STATE = _layout(
+    ("deck_force", np.float64),  # N, deck normal force of the last step (contact_forces)
+    ("floor_force", np.float64),  # N, floor normal force of the last step
+    ("low_since", np.float64),  # s, lift-off detector: force low since (NaN: unset)
+    ("liftoff_time", np.float64),  # s, start of the window that lifted off (NaN: none)
+    ("airborne", np.bool_),  # lifted off
+    ("recontacts", np.int64),  # re-contacts after lift-off
+    ("code", np.int64),  # health code of the last checks (HEALTH)
+    ("bad", np.bool_),  # the last command was non-finite
+    ("distance", np.float64),  # m, distance from the origin at the last envelope check
+    ("speed", np.float64),  # m/s, ... and speed (what the health reasons quote)
+    ("wrench", np.float64, 6),  # world force, torque written to xfrc_applied
+    ("disturbance", np.float64, 6),  # ... of which the disturbances (telemetry)
+    ("near", np.bool_),  # the plant must still add the ground effect by mj_ray
+)
+"""What the kernels carry from step to step, (N,) records."""
+
+SURFACE = _layout(
+    ("kind", np.int64),  # PLANE, DECK_BOX, HIDDEN_DECK_BOX; 0: unused row
+    ("pos", np.float64, 3),  # plane: position in the world; box: centre in the deck frame
+    ("half", np.float64, 3),  # half sizes: a plane's rectangle (<= 0: unbounded), a box
+    ("mat", np.float64, (3, 3)),  # plane: frame, local to world (mju_quat2Mat)
+)
+"""What a ground-effect ray can hit (:func:`surface_ray`), (N, G) records: planes fixed in
+the world and upright boxes on the deck (``quadsim.physics.ground_effect.ray_surfaces``)."""
+
+PLANE, DECK_BOX, HIDDEN_DECK_BOX = 1, 2, -2
+"""Surface kinds; a hidden (invisible) deck box bounds :func:`obstacle_top` but no ray hits
+it (``mj_ray`` skips invisible geoms)."""
+
+TABLE_ROW = np.dtype(
+    [
+        ("deck_pose", np.float64, 3),  # deck (heave m, roll, pitch rad)
+        ("deck_rate", np.float64, 3),  # ... their rates
+        ("deck_accel", np.float64, 3),  # ... their accelerations
+        ("wrench", np.float64, 6),  # the disturbances' world force (N), torque (N m)
+        ("channel", np.float64, 6),  # body-frame channel accelerations (channel_wrench_into)
+        ("wind", np.float64, 3),  # m/s, the air's velocity (aerodynamic_force_into)
+    ]
+)
+"""One physics step's row of ``quadsim.sim.tables.TimeTables.physics`` (float64 columns in
+that order; :func:`table_rows` views the table as these records)."""
+
+
+def records(layout: np.dtype, shape: int | tuple[int, ...]) -> np.recarray:
+    """Zeroed records of ``layout``, as a ``numpy.recarray`` (field access by attribute in
+    Python as in compiled code)."""
+    return np.zeros(shape, dtype=layout).view(np.recarray)
+
+
+def table_rows(physics: np.ndarray) -> np.recarray:
+    """The (N, K, S, 24) float time table ``physics`` as (N, K, S) :data:`TABLE_ROW`
+    records: a view, no copy."""
+    width = TABLE_ROW.itemsize // 8
+    if physics.dtype != np.float64 or physics.shape[-1] != width:
+        raise ValueError(f"time table rows must be {width} float64, got {physics.shape}")
+    return np.ascontiguousarray(physics).view(TABLE_ROW)[..., 0].view(np.recarray)
+
+
+MjViews = namedtuple(
+    "MjViews",
+    "qpos qvel ctrl qfrc_applied xfrc_applied M actuator_force qfrc_constraint",
+)
+"""The (N, ...) MuJoCo arrays the kernels read and write, named as the ``MjData`` fields
+(``M``: the mass matrix, lower-triangle CSR); ``quadsim.sim.backends`` holds them."""
+
+PlantArrays = namedtuple(
+    "PlantArrays",
+    "table reference index params state alive periods surfaces site_pos",
+)
+"""The plant's arrays: the time tables' physics rows (N, K, S) :data:`TABLE_ROW` and
+reference (N, K, 12), :data:`INDEX` (1,), :data:`PARAMS` (N,), :data:`STATE` (N,), the
+running worlds ``alive`` (N,) bool and their recorded ``periods`` (N,), :data:`SURFACE`
+(N, G) and the rotor sites in the body frame (N, 4, 3)."""
+
+Commands = namedtuple("Commands", "command forces internals")
+"""A period's rotor ``command`` (N, 4), the ``forces`` (N, 4) the actuator faults made of
+it and the controller ``internals`` (N, k) to record."""
+
+Observed = namedtuple("Observed", "truth measured reference")
+"""What the controllers saw: true state and measurement (N, 15), reference (N, 12)."""
+
+Recording = namedtuple("Recording", "rows times airborne internals")
+"""The recorder's buffers: float rows (R, N, ROW_WIDTH), times (R, N), airborne (R, N) and
+internals (R, N, k) (``quadsim.sim.telemetry.Recorder``)."""
 
 
 @_jit
@@ -114,13 +267,9 @@ def _measure_one(
     i: int, qpos: np.ndarray, qvel: np.ndarray, qadr: int, vadr: int, out: np.ndarray
 ) -> None:
     """World ``i`` of :func:`measure` into its (15,) row ``out``."""
-    w, x, y, z = qpos[i, qadr + 3], qpos[i, qadr + 4], qpos[i, qadr + 5], qpos[i, qadr + 6]
-    s = 2.0 / (w * w + x * x + y * y + z * z)
-    r00 = 1.0 - s * (y * y + z * z)
-    r10 = s * (x * y + w * z)
-    r20 = s * (x * z - w * y)
-    r21 = s * (y * z + w * x)
-    r22 = 1.0 - s * (x * x + y * y)
+    r00, _, _, r10, _, _, r20, r21, r22 = quat_matrix_entries(
+        qpos[i, qadr + 3], qpos[i, qadr + 4], qpos[i, qadr + 5], qpos[i, qadr + 6]
+    )
     roll = math.atan2(r21, r22)
     pitch = math.asin(min(max(-r20, -1.0), 1.0))
     yaw = math.atan2(r10, r00)
@@ -137,34 +286,39 @@ def _measure_one(
     out[11] = spin / math.cos(pitch)
 
 
-@_jit_internal
-def _drive_deck_one(
-    i: int,
+@_jit
+def drive_deck(
     qpos: np.ndarray,
     qvel: np.ndarray,
     qfrc_applied: np.ndarray,
     mass: np.ndarray,
-    index: np.ndarray,
-    deck: np.ndarray,
+    deck_qpos: np.ndarray,
+    deck_dof: np.ndarray,
+    deck_mass: np.ndarray,
+    pose: np.ndarray,
+    rate: np.ndarray,
+    accel: np.ndarray,
 ) -> None:
-    """Write world ``i``'s deck state into its joints and the generalized force
-    ``M_deck @ accel`` that makes it accelerate within the step (models/README.md, "Deck").
+    """Write one world's deck state into its joints, before a physics step.
 
-    ``deck`` (9,): pose, rate, acceleration of (heave, roll, pitch). ``mass`` (N, nM) is
-    ``data.M`` (lower-triangle CSR); ``index[I_MASS:]`` the (3, 3) addresses of the deck
-    block, -1 at its structural zeros (the deck is its own kinematic tree, so the block is
-    all of ``M``'s coupling of the deck joints).
+    ``pose`` (3,) (heave m, roll rad, pitch rad) goes to ``qpos`` at ``deck_qpos``,
+    ``rate`` (3,) to ``qvel`` at ``deck_dof``, and the generalized force
+    ``M_deck @ accel`` to ``qfrc_applied`` at ``deck_dof``, so the deck also accelerates
+    as commanded *within* the step (models/README.md, "Deck"). ``mass`` (nM,) is ``data.M``
+    (lower-triangle CSR); ``deck_mass`` (3, 3) the addresses of the deck block, -1 at its
+    structural zeros (the deck is its own kinematic tree, so the block is all of ``M``'s
+    coupling of the deck joints; :func:`quadsim.physics.world.deck_mass_index`).
     """
     for a in range(3):
-        qpos[i, index[I_DECK_QPOS + a]] = deck[a]
-        dof = index[I_DECK_DOF + a]
-        qvel[i, dof] = deck[3 + a]
+        qpos[deck_qpos[a]] = pose[a]
+        dof = deck_dof[a]
+        qvel[dof] = rate[a]
         f = 0.0
         for b in range(3):
-            adr = index[I_MASS + 3 * a + b]
+            adr = deck_mass[a, b]
             if adr >= 0:
-                f += mass[i, adr] * deck[6 + b]
-        qfrc_applied[i, dof] = f
+                f += mass[adr] * accel[b]
+        qfrc_applied[dof] = f
 
 
 @_jit
@@ -213,9 +367,7 @@ def _contact_one(
         qfrc_constraint[i, vadr + 2],
     )
     floor = nz + qfrc_constraint[i, deck_dof[0]]
-    roll, pitch = qpos[i, deck_qpos[1]], qpos[i, deck_qpos[2]]
-    cr = math.cos(roll)
-    ex, ey, ez = math.sin(pitch) * cr, -math.sin(roll), math.cos(pitch) * cr
+    _, _, ex, _, _, ey, _, _, ez = deck_matrix_entries(qpos[i, deck_qpos[1]], qpos[i, deck_qpos[2]])
     touching = False
     for a in range(3):
         touching = touching or qfrc_constraint[i, deck_dof[a]] != 0.0
@@ -224,10 +376,10 @@ def _contact_one(
 
 
 @_jit_internal
-def _box_top(r0: float, r1: float, r2: float, box: np.ndarray) -> float:
-    """Highest point above the deck origin of ``box`` (centre x, y, z, half sizes x, y, z in
-    the deck frame) for the deck attitude's bottom row ``(r0, r1, r2)``."""
-    cx, cy, cz, hx, hy, hz = box[0], box[1], box[2], box[3], box[4], box[5]
+def _box_top(r0: float, r1: float, r2: float, centre: np.ndarray, half: np.ndarray) -> float:
+    """Highest point above the deck origin of the box at ``centre`` (3,) with ``half``
+    sizes (3,) in the deck frame, for the deck attitude's bottom row ``(r0, r1, r2)``."""
+    cx, cy, cz, hx, hy, hz = centre[0], centre[1], centre[2], half[0], half[1], half[2]
     return r0 * cx + r1 * cy + r2 * cz + hx * abs(r0) + hy * abs(r1) + hz * abs(r2)
 
 
@@ -252,13 +404,11 @@ def obstacle_top(
     """
     for i in range(qpos.shape[0]):
         heave, roll, pitch = qpos[i, deck_qpos[0]], qpos[i, deck_qpos[1]], qpos[i, deck_qpos[2]]
-        r0 = -math.sin(pitch)
-        r1 = math.cos(pitch) * math.sin(roll)
-        r2 = math.cos(pitch) * math.cos(roll)
+        _, _, _, _, _, _, r0, r1, r2 = deck_matrix_entries(roll, pitch)
         origin = deck_z0[i] + heave
         top = max(static_top[i], origin + deck_reach[i])
         for b in range(boxes.shape[1]):
-            top = max(top, origin + _box_top(r0, r1, r2, boxes[i, b]))
+            top = max(top, origin + _box_top(r0, r1, r2, boxes[i, b, :3], boxes[i, b, 3:]))
         out[i] = top
 
 
@@ -267,18 +417,13 @@ def _rotor_rays_one(
     i: int, qpos: np.ndarray, qadr: int, site_pos: np.ndarray, sites: np.ndarray, axis: np.ndarray
 ) -> None:
     """World ``i`` of :func:`rotor_rays` (``sites`` (4, 3) and ``axis`` (3,) its rows)."""
-    w, x, y, z = qpos[i, qadr + 3], qpos[i, qadr + 4], qpos[i, qadr + 5], qpos[i, qadr + 6]
-    s = 2.0 / (w * w + x * x + y * y + z * z)
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = quat_matrix_entries(
+        qpos[i, qadr + 3], qpos[i, qadr + 4], qpos[i, qadr + 5], qpos[i, qadr + 6]
+    )
     R = np.empty((3, 3))
-    R[0, 0] = 1.0 - s * (y * y + z * z)
-    R[0, 1] = s * (x * y - w * z)
-    R[0, 2] = s * (x * z + w * y)
-    R[1, 0] = s * (x * y + w * z)
-    R[1, 1] = 1.0 - s * (x * x + z * z)
-    R[1, 2] = s * (y * z - w * x)
-    R[2, 0] = s * (x * z - w * y)
-    R[2, 1] = s * (y * z + w * x)
-    R[2, 2] = 1.0 - s * (x * x + y * y)
+    R[0, 0], R[0, 1], R[0, 2] = r00, r01, r02
+    R[1, 0], R[1, 1], R[1, 2] = r10, r11, r12
+    R[2, 0], R[2, 1], R[2, 2] = r20, r21, r22
     for a in range(3):
         axis[a] = R[a, 2]
     for k in range(4):
@@ -440,19 +585,19 @@ def _health_one(
     qadr: int,
     vadr: int,
     envelope: bool,
-    params: np.ndarray,
+    params: np.void,
     warned: bool,
     airborne: bool,
     floor_force: float,
-    state: np.ndarray,
+    state: np.void,
 ) -> int:
     """The first failed check of world ``i`` (index into :data:`HEALTH`, 0 = healthy).
 
     Every period: a non-finite state. With ``envelope`` (every ``HEALTH_CHECK_EVERY``
     periods) also: distance from the origin > ``max_distance``, speed > ``max_speed``, a
     MuJoCo warning (``warned``), a floor contact after lift-off, the COM below
-    :data:`BELOW_FLOOR`. ``state`` (its row) receives the distance and speed the reasons
-    quote; ``params`` is its row of limits.
+    :data:`BELOW_FLOOR`. ``state`` (its :data:`STATE` record) receives the distance and
+    speed the reasons quote; ``params`` is its :data:`PARAMS` record.
     """
     finite = True
     for j in range(qpos.shape[1]):
@@ -467,10 +612,10 @@ def _health_one(
     vx, vy, vz = qvel[i, vadr], qvel[i, vadr + 1], qvel[i, vadr + 2]
     distance = math.sqrt(px * px + py * py + pz * pz)
     speed = math.sqrt(vx * vx + vy * vy + vz * vz)
-    state[S_DISTANCE], state[S_SPEED] = distance, speed
-    if distance > params[P_MAX_DISTANCE]:
+    state.distance, state.speed = distance, speed
+    if distance > params.max_distance:
         return 2
-    if speed > params[P_MAX_SPEED]:
+    if speed > params.max_speed:
         return 3
     if warned:
         return 4
@@ -482,56 +627,6 @@ def _health_one(
 
 
 # ------------------------------------------------------------------ one control period
-# Columns of the packed arrays the fused kernels share with quadsim.sim.plant.Plant.
-I_QADR, I_VADR, I_BODY = 0, 1, 2
-"""``index`` (int64): free joint's qpos and dof address, vehicle body id, ..."""
-I_DECK_QPOS, I_DECK_DOF, I_ACTUATOR, I_MASS, I_ANALYTIC = 3, 6, 9, 13, 22
-"""... deck (heave, roll, pitch) qpos addresses (3) and dofs (3), rotor actuators (4), the
-deck block of ``data.M`` (9, :func:`_drive_deck_one`), 1 if ``surfaces`` is all the
-geometry a ground-effect ray can hit (else the plant casts ``mj_ray``)."""
-INDEX_WIDTH = 23
-
-P_THRESHOLD, P_HOLD_TIME, P_MAX_DISTANCE, P_MAX_SPEED, P_DECK_ENABLED = 0, 1, 2, 3, 4
-"""``params`` (N, PARAM_WIDTH) per-world constants: lift-off threshold (N) and hold time
-(s), envelope limits (m, m/s), deck enabled (0/1), ..."""
-P_DECK_Z0, P_STATIC_TOP, P_DECK_REACH, P_GROUND_EFFECT, P_ROTOR_RADIUS = 5, 6, 7, 8, 9
-"""... deck rest height, static geoms' top, other deck geoms' reach (m,
-:func:`obstacle_top`), ground effect on (0/1), rotor radius (m), ..."""
-P_MAX_FACTOR, P_MAX_HEIGHT, P_CLEAR_HEIGHT, P_N_STEPS, P_NOISE = 10, 11, 12, 13, 14
-"""... clip and cut-off of Eq. 1, COM clearance out of reach (m), control periods of the
-run, sensor noise on (0/1), ..."""
-P_ORIGIN, P_DECK_XY, P_SCALE, P_AERODYNAMICS, P_AERO = 15, 18, 20, 26, 27
-"""... the reference origin (3, m), the deck body's rest x, y (2, m), the channel scale
-``(m, m, m, p1, p2, p3)`` of the true vehicle (6, kg, kg m^2; body-frame channel
-accelerations), the aerodynamic model on (0/1) and its ``(k_T, c_x, c_y, c_z)`` (4,
-``quadsim.physics.aerodynamics.coefficients``)."""
-PARAM_WIDTH = 31
-
-S_DECK_FORCE, S_FLOOR_FORCE, S_LOW_SINCE, S_LIFTOFF_TIME = 0, 1, 2, 3
-"""``state`` (N, STATE_WIDTH) float state: deck and floor normal force of the last step
-(N), lift-off detector's low-since and lift-off time (s, NaN unset), ..."""
-S_DISTANCE, S_SPEED, S_WRENCH, S_NEAR, S_DISTURBANCE = 4, 5, 6, 12, 13
-"""... distance and speed the health reasons quote, the wrench written to ``xfrc_applied``
-(6), 1 where the plant must still add the ground effect by ``mj_ray``, the disturbance part
-of that wrench (6: table wrench, body-frame channel accelerations and aerodynamic force;
-what telemetry records as the disturbance)."""
-STATE_WIDTH = 19
-
-F_AIRBORNE, F_RECONTACTS, F_CODE, F_BAD = 0, 1, 2, 3
-"""``flags`` (N, FLAG_WIDTH) int64: lifted off (0/1), re-contacts, health code
-(:data:`HEALTH`), non-finite rotor command (0/1)."""
-FLAG_WIDTH = 4
-
-G_KIND, G_POS, G_SIZE, G_MAT = 0, 1, 4, 7
-"""``surfaces`` (N, G, SURFACE_WIDTH) rows: kind (:data:`PLANE`, :data:`DECK_BOX`,
-:data:`HIDDEN_DECK_BOX`, 0 unused), position (3), size (3) and frame (9, row-major, local
-to world) of a plane fixed in the world, or centre (3) and half sizes (3) of an upright box
-in the deck frame."""
-SURFACE_WIDTH = 16
-PLANE, DECK_BOX, HIDDEN_DECK_BOX = 1, 2, -2
-"""Surface kinds; a hidden (invisible) deck box bounds :func:`obstacle_top` but no ray hits
-it (``mj_ray`` skips invisible geoms)."""
-
 ROW_WIDTH = 56
 """Float columns of one telemetry row (``quadsim.sim.telemetry.COLUMNS`` but ``time`` and
 ``airborne``, in order), as :func:`act` writes them."""
@@ -601,23 +696,22 @@ def surface_ray(
     deck_origin: np.ndarray,
     deck_frame: np.ndarray,
 ) -> float:
-    """Distance along ``vec`` (3,) from ``pnt`` (3,) to the nearest of ``surfaces`` (G,
-    SURFACE_WIDTH; one world's rows) with the deck body at ``deck_origin`` (3,) in
+    """Distance along ``vec`` (3,) from ``pnt`` (3,) to the nearest of ``surfaces`` (G,)
+    :data:`SURFACE` records (one world's) with the deck body at ``deck_origin`` (3,) in
     attitude ``deck_frame`` (3, 3), -1 if none is hit: ``mj_ray`` for planes and boxes
     (an upright deck box's frame is the deck's, shifted by its centre)."""
     best = -1.0
     deck = _ray_local(pnt, vec, deck_origin, deck_frame)
     for g in range(surfaces.shape[0]):
         row = surfaces[g]
-        kind = row[G_KIND]
+        kind = row.kind
         if kind == PLANE:
-            px, py, pz, vx, vy, vz = _ray_local(
-                pnt, vec, row[G_POS : G_POS + 3], row[G_MAT:].reshape(3, 3)
-            )
-            x = _ray_plane(px, py, pz, vx, vy, vz, row[G_SIZE : G_SIZE + 3])
+            px, py, pz, vx, vy, vz = _ray_local(pnt, vec, row.pos, row.mat)
+            x = _ray_plane(px, py, pz, vx, vy, vz, row.half)
         elif kind == DECK_BOX:
-            lpnt = (deck[0] - row[G_POS], deck[1] - row[G_POS + 1], deck[2] - row[G_POS + 2])
-            x = _ray_box(lpnt, (deck[3], deck[4], deck[5]), row[G_SIZE : G_SIZE + 3])
+            centre = row.pos
+            lpnt = (deck[0] - centre[0], deck[1] - centre[1], deck[2] - centre[2])
+            x = _ray_box(lpnt, (deck[3], deck[4], deck[5]), row.half)
         else:
             continue
         if x >= 0.0 and (best < 0.0 or x < best):
@@ -627,189 +721,148 @@ def surface_ray(
 
 @_jit_internal
 def _deck_pose(
-    i: int,
-    qpos: np.ndarray,
-    index: np.ndarray,
-    params: np.ndarray,
-    origin: np.ndarray,
-    frame: np.ndarray,
+    i: int, qpos: np.ndarray, ix: np.void, p: np.void, origin: np.ndarray, frame: np.ndarray
 ) -> None:
     """World ``i``'s deck body origin (3,) and attitude ``Ry(theta) Rx(phi)`` (3, 3) into
-    ``origin`` and ``frame``."""
-    heave = qpos[i, index[I_DECK_QPOS]]
-    roll, pitch = qpos[i, index[I_DECK_QPOS + 1]], qpos[i, index[I_DECK_QPOS + 2]]
-    origin[0], origin[1] = params[i, P_DECK_XY], params[i, P_DECK_XY + 1]
-    origin[2] = params[i, P_DECK_Z0] + heave
-    cr, sr, cp, sp = math.cos(roll), math.sin(roll), math.cos(pitch), math.sin(pitch)
-    frame[0, 0], frame[0, 1], frame[0, 2] = cp, sp * sr, sp * cr
-    frame[1, 0], frame[1, 1], frame[1, 2] = 0.0, cr, -sr
-    frame[2, 0], frame[2, 1], frame[2, 2] = -sp, cp * sr, cp * cr
+    ``origin`` and ``frame`` (``ix``: the :data:`INDEX`, ``p`` its :data:`PARAMS`)."""
+    heave = qpos[i, ix.deck_qpos[0]]
+    roll, pitch = qpos[i, ix.deck_qpos[1]], qpos[i, ix.deck_qpos[2]]
+    origin[0], origin[1] = p.deck_xy[0], p.deck_xy[1]
+    origin[2] = p.deck_z0 + heave
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = deck_matrix_entries(roll, pitch)
+    frame[0, 0], frame[0, 1], frame[0, 2] = r00, r01, r02
+    frame[1, 0], frame[1, 1], frame[1, 2] = r10, r11, r12
+    frame[2, 0], frame[2, 1], frame[2, 2] = r20, r21, r22
 
 
 @_jit_internal
-def _out_of_reach(
-    i: int, qpos: np.ndarray, index: np.ndarray, params: np.ndarray, surfaces: np.ndarray
-) -> bool:
+def _out_of_reach(i: int, qpos: np.ndarray, ix: np.void, p: np.void, surfaces: np.ndarray) -> bool:
     """Every rotor of world ``i`` is more than ``max_height`` above every surface
-    (:func:`obstacle_top` over the deck boxes of ``surfaces``)."""
-    heave = qpos[i, index[I_DECK_QPOS]]
-    roll, pitch = qpos[i, index[I_DECK_QPOS + 1]], qpos[i, index[I_DECK_QPOS + 2]]
-    r0 = -math.sin(pitch)
-    r1 = math.cos(pitch) * math.sin(roll)
-    r2 = math.cos(pitch) * math.cos(roll)
-    origin = params[i, P_DECK_Z0] + heave
-    top = max(params[i, P_STATIC_TOP], origin + params[i, P_DECK_REACH])
-    for g in range(surfaces.shape[1]):
-        if abs(surfaces[i, g, G_KIND]) == DECK_BOX:
-            top = max(top, origin + _box_top(r0, r1, r2, surfaces[i, g, G_POS : G_SIZE + 3]))
-    return qpos[i, index[I_QADR] + 2] - params[i, P_CLEAR_HEIGHT] > top
+    (:func:`obstacle_top` over the deck boxes of its ``surfaces`` (G,) records)."""
+    heave = qpos[i, ix.deck_qpos[0]]
+    roll, pitch = qpos[i, ix.deck_qpos[1]], qpos[i, ix.deck_qpos[2]]
+    _, _, _, _, _, _, r0, r1, r2 = deck_matrix_entries(roll, pitch)
+    origin = p.deck_z0 + heave
+    top = max(p.static_top, origin + p.deck_reach)
+    for g in range(surfaces.shape[0]):
+        row = surfaces[g]
+        if abs(row.kind) == DECK_BOX:
+            top = max(top, origin + _box_top(r0, r1, r2, row.pos, row.half))
+    return qpos[i, ix.qadr + 2] - p.clear_height > top
 
 
 @_jit_internal
 def _disturbance_one(
     i: int,
-    kk: int,
-    j: int,
-    qpos: np.ndarray,
-    qvel: np.ndarray,
-    actuator_force: np.ndarray,
-    physics: np.ndarray,
-    index: np.ndarray,
-    params: np.ndarray,
+    mj: MjViews,
+    ix: np.void,
+    p: np.void,
+    row: np.void,
     channel: np.ndarray,
     aero: np.ndarray,
     total: np.ndarray,
     wrench: np.ndarray,
 ) -> None:
-    """Add to world ``i``'s ``wrench`` (6,) the attitude-dependent disturbances of physics
-    step ``j`` of table period ``kk``: the body-frame channel accelerations
-    (``physics[..., 15:21]``, ``tau_w = R diag(p) alpha``, :func:`channel_wrench_into`) and,
-    with the aerodynamic model on, its force on the air-relative velocity ``v - wind``
-    (``physics[..., 21:24]``; :func:`aerodynamic_force_into` at the current attitude and
-    velocity and the rotors' total thrust of the previous step, as the ground effect).
-    ``channel`` (1, 6), ``aero`` (1, 3) and ``total`` (1,) are scratch."""
-    qadr, vadr = index[I_QADR], index[I_VADR]
-    quat = qpos[i : i + 1, qadr + 3 : qadr + 7]
-    accel = physics[i : i + 1, kk, j, 15:21]
+    """Add to world ``i``'s ``wrench`` (6,) the attitude-dependent disturbances of its
+    physics step's time-table ``row`` (:data:`TABLE_ROW`): the body-frame channel
+    accelerations (``tau_w = R diag(p) alpha``, :func:`channel_wrench_into`) and, with the
+    aerodynamic model on, its force on the air-relative velocity ``v - wind``
+    (:func:`aerodynamic_force_into` at the current attitude and velocity and the rotors'
+    total thrust of the previous step, as the ground effect). ``channel`` (1, 6), ``aero``
+    (1, 3) and ``total`` (1,) are scratch."""
+    qadr, vadr = ix.qadr, ix.vadr
+    quat = mj.qpos[i : i + 1, qadr + 3 : qadr + 7]
+    accel = row.channel
     pushed = False
     for a in range(6):
-        if accel[0, a] != 0.0:
+        if accel[a] != 0.0:
             pushed = True
     if pushed:
-        channel_wrench_into(
-            channel, accel, params[i : i + 1, P_SCALE : P_SCALE + 6], quat, FRAME_BODY
-        )
+        channel_wrench_into(channel, accel.reshape(1, 6), p.scale.reshape(1, 6), quat, FRAME_BODY)
         for a in range(6):
             wrench[a] += channel[0, a]
-    if params[i, P_AERODYNAMICS] != 0.0:
+    if p.aerodynamics:
         total[0] = 0.0
         for k in range(4):
-            total[0] += actuator_force[i, index[I_ACTUATOR + k]]
+            total[0] += mj.actuator_force[i, ix.actuator[k]]
         aerodynamic_force_into(
-            aero, quat, qvel[i : i + 1, vadr : vadr + 3], physics[i : i + 1, kk, j, 21:24],
-            total, params[i : i + 1, P_AERO : P_AERO + 4],
+            aero, quat, mj.qvel[i : i + 1, vadr : vadr + 3], row.wind.reshape(1, 3), total,
+            p.aero.reshape(1, 4),
         )  # fmt: skip
         for a in range(3):
             wrench[a] += aero[0, a]
 
 
 @_jit_internal
-def _before_step(
-    j: int,
-    kk: int,
-    qpos: np.ndarray,
-    qvel: np.ndarray,
-    qfrc_applied: np.ndarray,
-    xfrc_applied: np.ndarray,
-    mass: np.ndarray,
-    actuator_force: np.ndarray,
-    physics: np.ndarray,
-    index: np.ndarray,
-    params: np.ndarray,
-    state: np.ndarray,
-    alive: np.ndarray,
-    surfaces: np.ndarray,
-    site_pos: np.ndarray,
-) -> bool:
-    """Physics step ``j`` of table period ``kk``, before MuJoCo steps: the deck joints, the
-    disturbance wrench plus the ground effect of the worlds within reach into
-    ``xfrc_applied``. True if some world still needs the ground effect by ``mj_ray``
-    (``index[I_ANALYTIC]`` 0; ``state[:, S_NEAR]`` marks them, their wrench is written
+def _before_step(j: int, kk: int, mj: MjViews, plant: PlantArrays) -> bool:
+    """Physics step ``j`` of table period ``kk``, before MuJoCo steps: the deck joints
+    (:func:`drive_deck`), the disturbance wrench plus the ground effect of the worlds within
+    reach into ``xfrc_applied``. True if some world still needs the ground effect by
+    ``mj_ray`` (``INDEX.analytic`` false; ``STATE.near`` marks them, their wrench is written
     without it)."""
-    qadr, body = index[I_QADR], index[I_BODY]
-    analytic = index[I_ANALYTIC] != 0
+    ix = plant.index[0]
+    qpos, surfaces = mj.qpos, plant.surfaces
+    qadr, body = ix.qadr, ix.body
     need_rays = False
     sites, axis, dist, thrust = np.empty((4, 3)), np.empty(3), np.empty(4), np.empty(4)
     origin, frame, down = np.empty(3), np.empty((3, 3)), np.empty(3)
     channel, aero, total = np.empty((1, 6)), np.empty((1, 3)), np.empty(1)
     for i in range(qpos.shape[0]):
-        row = physics[i, kk, j]
-        _drive_deck_one(i, qpos, qvel, qfrc_applied, mass, index, row)
-        wrench = state[i, S_WRENCH : S_WRENCH + 6]
-        for a in range(6):
-            wrench[a] = row[9 + a]
-        _disturbance_one(
-            i, kk, j, qpos, qvel, actuator_force, physics, index, params, channel, aero,
-            total, wrench,
+        row, p, s = plant.table[i, kk, j], plant.params[i], plant.state[i]
+        drive_deck(
+            qpos[i], mj.qvel[i], mj.qfrc_applied[i], mj.M[i], ix.deck_qpos, ix.deck_dof,
+            ix.deck_mass, row.deck_pose, row.deck_rate, row.deck_accel,
         )  # fmt: skip
+        wrench = s.wrench
         for a in range(6):
-            state[i, S_DISTURBANCE + a] = wrench[a]
-        state[i, S_NEAR] = 0.0
-        if (
-            params[i, P_GROUND_EFFECT] != 0.0
-            and alive[i]
-            and not _out_of_reach(i, qpos, index, params, surfaces)
-        ):
-            if analytic:
-                _rotor_rays_one(i, qpos, qadr, site_pos, sites, axis)
-                _deck_pose(i, qpos, index, params, origin, frame)
+            wrench[a] = row.wrench[a]
+        _disturbance_one(i, mj, ix, p, row, channel, aero, total, wrench)
+        for a in range(6):
+            s.disturbance[a] = wrench[a]
+        s.near = False
+        if p.ground_effect and plant.alive[i] and not _out_of_reach(i, qpos, ix, p, surfaces[i]):
+            if ix.analytic:
+                _rotor_rays_one(i, qpos, qadr, plant.site_pos, sites, axis)
+                _deck_pose(i, qpos, ix, p, origin, frame)
                 for a in range(3):
                     down[a] = -axis[a]
                 for k in range(4):
                     dist[k] = surface_ray(sites[k], down, surfaces[i], origin, frame)
-                    thrust[k] = actuator_force[i, index[I_ACTUATOR + k]]
+                    thrust[k] = mj.actuator_force[i, ix.actuator[k]]
                 _ground_effect_one(
-                    i, dist, thrust, qpos, qadr, sites, axis, params[i, P_ROTOR_RADIUS],
-                    params[i, P_MAX_FACTOR], params[i, P_MAX_HEIGHT], wrench,
+                    i, dist, thrust, qpos, qadr, sites, axis, p.rotor_radius, p.max_factor,
+                    p.max_height, wrench,
                 )  # fmt: skip
             else:
-                state[i, S_NEAR] = 1.0
+                s.near = True
                 need_rays = True
         for a in range(6):
-            xfrc_applied[i, body, a] = wrench[a]
+            mj.xfrc_applied[i, body, a] = wrench[a]
     return need_rays
 
 
 @_jit
 def observe(
-    kk: int,
-    j: int,
-    qpos: np.ndarray,
-    qvel: np.ndarray,
-    index: np.ndarray,
-    params: np.ndarray,
-    noise: np.ndarray,
-    truth: np.ndarray,
-    measured: np.ndarray,
-    reference_table: np.ndarray,
-    reference: np.ndarray,
+    kk: int, j: int, noise: np.ndarray, mj: MjViews, plant: PlantArrays, observed: Observed
 ) -> None:
-    """What the controllers see at table period ``kk``: the true state ``truth`` (N, 15)
-    (:func:`measure`), plus noise sample ``j`` of ``noise`` (N, J, 15) where
-    ``params[:, P_NOISE]`` (the noisy yaw wrapped) into ``measured``, and the reference
-    (N, 12) with its origin added into ``reference``."""
-    qadr, vadr = index[I_QADR], index[I_VADR]
-    for i in range(qpos.shape[0]):
-        _measure_one(i, qpos, qvel, qadr, vadr, truth[i])
-        on = params[i, P_NOISE] != 0.0
+    """What the controllers see at table period ``kk``: the true state ``observed.truth``
+    (N, 15) (:func:`measure`), plus noise sample ``j`` of ``noise`` (N, J, 15) where
+    ``PARAMS.noise`` (the noisy yaw wrapped, :func:`wrap_angle`) into ``observed.measured``,
+    and the reference (N, 12) with its origin added into ``observed.reference``."""
+    ix = plant.index[0]
+    truth, measured, reference = observed.truth, observed.measured, observed.reference
+    for i in range(mj.qpos.shape[0]):
+        p = plant.params[i]
+        _measure_one(i, mj.qpos, mj.qvel, ix.qadr, ix.vadr, truth[i])
+        on = p.noise
         for c in range(15):
             measured[i, c] = truth[i, c] + noise[i, j, c] if on else truth[i, c]
         if on:
-            measured[i, 8] = wrap(measured[i, 8])
+            measured[i, 8] = wrap_angle(measured[i, 8])
         for c in range(12):
-            reference[i, c] = reference_table[i, kk, c]
+            reference[i, c] = plant.reference[i, kk, c]
         for a in range(3):
-            reference[i, a] += params[i, P_ORIGIN + a]
+            reference[i, a] += p.origin[a]
 
 
 @_jit_internal
@@ -826,44 +879,36 @@ def _record(
     i: int,
     t: float,
     kk: int,
-    command: np.ndarray,
-    internals: np.ndarray,
-    truth: np.ndarray,
-    measured: np.ndarray,
-    reference: np.ndarray,
-    qpos: np.ndarray,
-    actuator_force: np.ndarray,
-    physics: np.ndarray,
-    index: np.ndarray,
-    state: np.ndarray,
-    flags: np.ndarray,
-    rows: np.ndarray,
-    times: np.ndarray,
-    airborne: np.ndarray,
-    rows_internals: np.ndarray,
+    commands: Commands,
+    observed: Observed,
+    mj: MjViews,
+    plant: PlantArrays,
+    recording: Recording,
 ) -> None:
-    """Telemetry row ``r`` of world ``i``: ``rows[r, i]`` (ROW_WIDTH,) in the order of
-    ``quadsim.sim.telemetry.COLUMNS``, ``times``, ``airborne`` and ``rows_internals``."""
-    out = rows[r, i]
-    qadr = index[I_QADR]
-    c = _put(out, 0, truth[i], 0, 6)  # position, velocity
-    c = _put(out, c, qpos[i], qadr + 3, 4)  # quaternion
-    c = _put(out, c, truth[i], 6, 9)  # euler, euler_rates, body_rates
-    c = _put(out, c, measured[i], 0, 3)
-    c = _put(out, c, measured[i], 6, 3)
-    c = _put(out, c, measured[i], 3, 3)  # measured velocity
-    c = _put(out, c, measured[i], 9, 6)  # measured euler_rates, body_rates
-    c = _put(out, c, reference[i], 0, 4)  # reference position, yaw
-    c = _put(out, c, command[i], 0, 4)
+    """Telemetry row ``r`` of world ``i``: ``recording.rows[r, i]`` (ROW_WIDTH,) in the
+    order of ``quadsim.sim.telemetry.COLUMNS``, its time, airborne flag and internals."""
+    out = recording.rows[r, i]
+    ix, s = plant.index[0], plant.state[i]
+    truth, measured = observed.truth[i], observed.measured[i]
+    c = _put(out, 0, truth, 0, 6)  # position, velocity
+    c = _put(out, c, mj.qpos[i], ix.qadr + 3, 4)  # quaternion
+    c = _put(out, c, truth, 6, 9)  # euler, euler_rates, body_rates
+    c = _put(out, c, measured, 0, 3)
+    c = _put(out, c, measured, 6, 3)
+    c = _put(out, c, measured, 3, 3)  # measured velocity
+    c = _put(out, c, measured, 9, 6)  # measured euler_rates, body_rates
+    c = _put(out, c, observed.reference[i], 0, 4)  # reference position, yaw
+    c = _put(out, c, commands.command[i], 0, 4)
     for a in range(4):
-        out[c + a] = actuator_force[i, index[I_ACTUATOR + a]]
-    c = _put(out, c + 4, state[i], S_DISTURBANCE, 6)  # disturbance
-    c = _put(out, c, physics[i, kk, 0], 0, 3)  # deck pose
-    out[c] = state[i, S_DECK_FORCE]
-    times[r, i] = t
-    airborne[r, i] = flags[i, F_AIRBORNE] != 0
+        out[c + a] = mj.actuator_force[i, ix.actuator[a]]
+    c = _put(out, c + 4, s.disturbance, 0, 6)
+    c = _put(out, c, plant.table[i, kk, 0].deck_pose, 0, 3)
+    out[c] = s.deck_force
+    recording.times[r, i] = t
+    recording.airborne[r, i] = s.airborne
+    internals = commands.internals
     for a in range(internals.shape[1]):
-        rows_internals[r, i, a] = internals[i, a]
+        recording.internals[r, i, a] = internals[i, a]
 
 
 @_jit
@@ -872,68 +917,42 @@ def act(
     t: float,
     kk: int,
     r: int,
-    command: np.ndarray,
-    forces: np.ndarray,
-    internals: np.ndarray,
-    truth: np.ndarray,
-    measured: np.ndarray,
-    reference: np.ndarray,
-    qpos: np.ndarray,
-    qvel: np.ndarray,
-    ctrl: np.ndarray,
-    qfrc_applied: np.ndarray,
-    xfrc_applied: np.ndarray,
-    mass: np.ndarray,
-    actuator_force: np.ndarray,
-    physics: np.ndarray,
-    index: np.ndarray,
-    params: np.ndarray,
-    state: np.ndarray,
-    flags: np.ndarray,
-    alive: np.ndarray,
-    periods: np.ndarray,
-    surfaces: np.ndarray,
-    site_pos: np.ndarray,
-    rows: np.ndarray,
-    times: np.ndarray,
-    airborne: np.ndarray,
-    rows_internals: np.ndarray,
+    commands: Commands,
+    observed: Observed,
+    mj: MjViews,
+    plant: PlantArrays,
+    recording: Recording,
 ) -> int:
-    """Control period ``k`` (time ``t``, table period ``kk``) with the rotor ``command``
-    (N, 4) and the ``forces`` (N, 4) the actuator faults made of it: worlds past their last
-    period stop, worlds with a non-finite command stop with ``flags[:, F_BAD]``; the forces
-    go to the actuators, ``periods`` of the running worlds become ``k + 1``, physics step 0
-    is prepared (:func:`_before_step`) and telemetry row ``r`` is written (``r < 0``: not
+    """Control period ``k`` (time ``t``, table period ``kk``) with ``commands`` (the rotor
+    command and the forces the actuator faults made of it): worlds past their last period
+    stop, worlds with a non-finite command stop with ``STATE.bad``; the forces go to the
+    actuators, ``periods`` of the running worlds become ``k + 1``, physics step 0 is
+    prepared (:func:`_before_step`) and telemetry row ``r`` is written (``r < 0``: not
     recorded; columns :func:`_record`, the disturbance that of step 0). Returns bit 1: some
     world got a bad command, bit 2: ``alive`` changed, bit 4: some world needs the ground
     effect by ``mj_ray``."""
     out = 0
-    for i in range(qpos.shape[0]):
-        if alive[i] and k >= params[i, P_N_STEPS]:
+    ix, alive = plant.index[0], plant.alive
+    command, forces = commands.command, commands.forces
+    for i in range(mj.qpos.shape[0]):
+        if alive[i] and k >= plant.params[i].n_steps:
             alive[i] = False
             out |= 2
         finite = True
         for a in range(4):
             finite = finite and math.isfinite(command[i, a])
-            ctrl[i, index[I_ACTUATOR + a]] = forces[i, a]
+            mj.ctrl[i, ix.actuator[a]] = forces[i, a]
         if alive[i] and not finite:
             alive[i] = False
-            flags[i, F_BAD] = 1
+            plant.state[i].bad = True
             out |= 3
         if alive[i]:
-            periods[i] = k + 1
-    if _before_step(
-        0, kk, qpos, qvel, qfrc_applied, xfrc_applied, mass, actuator_force, physics, index,
-        params, state, alive, surfaces, site_pos,
-    ):  # fmt: skip
+            plant.periods[i] = k + 1
+    if _before_step(0, kk, mj, plant):
         out |= 4
     if r >= 0:
-        for i in range(qpos.shape[0]):
-            _record(
-                r, i, t, kk, command, internals, truth, measured, reference, qpos,
-                actuator_force, physics, index, state, flags, rows, times, airborne,
-                rows_internals,
-            )  # fmt: skip
+        for i in range(mj.qpos.shape[0]):
+            _record(r, i, t, kk, commands, observed, mj, plant, recording)
     return out
 
 
@@ -944,57 +963,40 @@ def after_step(
     t: float,
     kk: int,
     envelope: bool,
-    qpos: np.ndarray,
-    qvel: np.ndarray,
-    qfrc_applied: np.ndarray,
-    xfrc_applied: np.ndarray,
-    mass: np.ndarray,
-    qfrc_constraint: np.ndarray,
-    actuator_force: np.ndarray,
-    physics: np.ndarray,
-    index: np.ndarray,
-    params: np.ndarray,
-    state: np.ndarray,
-    flags: np.ndarray,
-    alive: np.ndarray,
     warned: np.ndarray,
-    surfaces: np.ndarray,
-    site_pos: np.ndarray,
+    mj: MjViews,
+    plant: PlantArrays,
 ) -> int:
     """After physics step ``j`` (ending at time ``t``): the deck and floor normal forces
     (:func:`contact_forces`) and the lift-off detectors of the ``alive`` worlds; then the
     next step prepared (:func:`_before_step`; returns 4 if it needs ``mj_ray``), or after
-    the ``last`` step of the period the health checks into ``flags[:, F_CODE]``
-    (``envelope``, ``warned``: :func:`_health_one`; returns 1 if any failed)."""
-    vadr, qadr = index[I_VADR], index[I_QADR]
-    deck_qpos = index[I_DECK_QPOS : I_DECK_QPOS + 3]
-    deck_dof = index[I_DECK_DOF : I_DECK_DOF + 3]
+    the ``last`` step of the period the health checks into ``STATE.code`` (``envelope``,
+    ``warned`` (N,): :func:`_health_one`; returns 1 if any failed)."""
+    ix = plant.index[0]
+    qpos, vadr, qadr = mj.qpos, ix.vadr, ix.qadr
     failed = 0
     for i in range(qpos.shape[0]):
-        s, f = state[i], flags[i]
-        s[S_DECK_FORCE], s[S_FLOOR_FORCE] = _contact_one(
-            i, qpos, qfrc_constraint, vadr, deck_qpos, deck_dof, params[i, P_DECK_ENABLED] != 0
+        p, s = plant.params[i], plant.state[i]
+        s.deck_force, s.floor_force = _contact_one(
+            i, qpos, mj.qfrc_constraint, vadr, ix.deck_qpos, ix.deck_dof, p.deck_enabled
         )
-        if alive[i]:
-            airborne, s[S_LOW_SINCE], s[S_LIFTOFF_TIME], f[F_RECONTACTS] = _liftoff_one(
-                t, s[S_DECK_FORCE], params[i, P_THRESHOLD], params[i, P_HOLD_TIME],
-                s[S_LOW_SINCE], f[F_AIRBORNE] != 0, s[S_LIFTOFF_TIME], f[F_RECONTACTS],
+        if plant.alive[i]:
+            airborne, s.low_since, s.liftoff_time, s.recontacts = _liftoff_one(
+                t, s.deck_force, p.threshold, p.hold_time, s.low_since, s.airborne,
+                s.liftoff_time, s.recontacts,
             )  # fmt: skip
-            f[F_AIRBORNE] = 1 if airborne else 0
+            s.airborne = airborne
         if last:
-            f[F_CODE] = 0
-            if alive[i]:
-                f[F_CODE] = _health_one(
-                    i, qpos, qvel, qadr, vadr, envelope, params[i], warned[i],
-                    f[F_AIRBORNE] != 0, s[S_FLOOR_FORCE], s,
+            s.code = 0
+            if plant.alive[i]:
+                s.code = _health_one(
+                    i, qpos, mj.qvel, qadr, vadr, envelope, p, warned[i], s.airborne,
+                    s.floor_force, s,
                 )  # fmt: skip
-                if f[F_CODE] != 0:
+                if s.code != 0:
                     failed = 1
     if last:
         return failed
-    if _before_step(
-        j + 1, kk, qpos, qvel, qfrc_applied, xfrc_applied, mass, actuator_force, physics,
-        index, params, state, alive, surfaces, site_pos,
-    ):  # fmt: skip
+    if _before_step(j + 1, kk, mj, plant):
         return 4
     return 0

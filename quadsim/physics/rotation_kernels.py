@@ -1,26 +1,72 @@
-"""Scalar rotation kernels for compiled (numba ``@njit``) per-world loops.
+"""Scalar angle and rotation kernels for compiled (numba ``@njit``) per-world loops.
 
 The array functions of :mod:`quadsim.physics.conventions` allocate (..., 3, 3) stacks; inside
 a compiled loop over N worlds each world wants its nine matrix entries as scalars instead.
-:func:`quat_matrix_entries` is :func:`quadsim.physics.conventions.quat_to_matrix` for one
-quaternion (w, x, y, z, MuJoCo's order), normalised the same way, returned row-major as a
-9-tuple ``(r00, r01, r02, r10, r11, r12, r20, r21, r22)``; ``R`` maps body vectors to world
-vectors, ``v_w = R v_b`` (the conventions module). Tested equal to the array function to
-round-off.
+These are the plant's one scalar form of each convention (tested against the array
+functions, ``tests/physics/test_conventions.py``):
+
+* :func:`wrap_angle`: :func:`quadsim.physics.conventions.wrap_angle` bit for bit, an
+  angle into (-pi, pi] as ``pi - ((pi - angle) mod 2 pi)``;
+* :func:`euler_matrix_entries`: :func:`quadsim.physics.conventions.euler_zyx_to_matrix`
+  term for term, ``R = Rz(psi) Ry(theta) Rx(phi)`` (Qiao et al. 2022, Eq. 1); the deck's attitude
+  ``Ry(theta) Rx(phi)`` is its case ``psi = 0`` (:func:`deck_matrix_entries`);
+* :func:`quat_matrix_entries`: :func:`quadsim.physics.conventions.quat_to_matrix` for one
+  quaternion (w, x, y, z, MuJoCo's order), normalised by ``2 / |q|^2`` as MuJoCo's
+  ``mju_quat2Mat`` (equal to round-off).
+
+Matrices come row-major as a 9-tuple ``(r00, r01, r02, r10, r11, r12, r20, r21, r22)``;
+``R`` maps body vectors to world vectors, ``v_w = R v_b`` (the conventions module). Every
+function is inlined into its compiled callers, so the callers' cache keys hold this file
+(``quadsim.physics.kernels.SOURCES``, ``quadsim.physics.fault_kernels.SOURCES``).
 """
 
 from __future__ import annotations
 
+import math
+
 from numba import njit
 
-__all__ = ["quat_matrix_entries"]
+__all__ = ["deck_matrix_entries", "euler_matrix_entries", "quat_matrix_entries", "wrap_angle"]
+
+Entries = tuple[float, float, float, float, float, float, float, float, float]
 
 
 @njit(cache=True, inline="always")
-def quat_matrix_entries(
-    w: float, x: float, y: float, z: float
-) -> tuple[float, float, float, float, float, float, float, float, float]:
-    """Rotation matrix entries (row-major 9-tuple) of the quaternion (w, x, y, z).
+def wrap_angle(angle: float) -> float:
+    """``angle`` (rad) wrapped into (-pi, pi]: ``pi - ((pi - angle) mod 2 pi)``, the float
+    ``mod`` of Python and numpy (result with the divisor's sign)."""
+    return math.pi - (math.pi - angle) % (2.0 * math.pi)
+
+
+@njit(cache=True, inline="always")
+def euler_matrix_entries(roll: float, pitch: float, yaw: float) -> Entries:
+    """Entries of ``Rz(yaw) Ry(pitch) Rx(roll)`` (Qiao et al. 2022, Eq. 1), rad in."""
+    cf, sf = math.cos(roll), math.sin(roll)
+    ct, st = math.cos(pitch), math.sin(pitch)
+    cp, sp = math.cos(yaw), math.sin(yaw)
+    return (
+        cp * ct,
+        cp * st * sf - sp * cf,
+        cp * st * cf + sp * sf,
+        sp * ct,
+        sp * st * sf + cp * cf,
+        sp * st * cf - cp * sf,
+        -st,
+        ct * sf,
+        ct * cf,
+    )
+
+
+@njit(cache=True, inline="always")
+def deck_matrix_entries(roll: float, pitch: float) -> Entries:
+    """Entries of the deck attitude ``Ry(pitch) Rx(roll)``: :func:`euler_matrix_entries` at
+    yaw 0 (the deck's pitch hinge carries its roll hinge, ``models/scene.xml``)."""
+    return euler_matrix_entries(roll, pitch, 0.0)
+
+
+@njit(cache=True, inline="always")
+def quat_matrix_entries(w: float, x: float, y: float, z: float) -> Entries:
+    """Rotation matrix entries of the quaternion (w, x, y, z).
 
     Any non-zero quaternion is accepted: ``s = 2 / |q|^2`` normalises it, as
     ``quat_to_matrix`` and MuJoCo's ``mju_quat2Mat`` do.

@@ -41,6 +41,7 @@ __all__ = [
     "PhysicsConfig",
     "World",
     "build_world",
+    "deck_mass_index",
 ]
 
 DECK_SOLREF_TIMECONST = 0.005
@@ -166,6 +167,21 @@ class PhysicsConfig:
             raise ConfigError(f"physics timestep must be > 0 s, got {self.timestep}")
 
 
+def deck_mass_index(model: mujoco.MjModel, dofs: np.ndarray) -> np.ndarray:
+    """Addresses in ``data.M`` (lower-triangle CSR) of the (len(dofs), len(dofs)) block of
+    the mass matrix on ``dofs``, -1 at its structural zeros
+    (:func:`quadsim.physics.kernels.drive_deck`)."""
+    index = np.full((len(dofs), len(dofs)), -1, dtype=np.int64)
+    for a, da in enumerate(dofs.tolist()):
+        for b, db in enumerate(dofs.tolist()):
+            row, col = max(da, db), min(da, db)
+            start = model.M_rowadr[row]
+            cols = model.M_colind[start : start + model.M_rownnz[row]].tolist()
+            if col in cols:
+                index[a, b] = start + cols.index(col)
+    return index
+
+
 def build_world(
     *,
     vehicle: VehicleParams,
@@ -252,6 +268,14 @@ def _apply_deck(spec: mujoco.MjSpec, deck: DeckGeometry, timestep: float) -> Non
         box.rgba = np.zeros(4)
 
 
+def _vector3(values: ArrayLike) -> np.ndarray:
+    """``values`` as a (3,) float64 array (a view where it already is one)."""
+    out = np.asarray(values, dtype=np.float64)
+    if out.shape != (3,):
+        raise ValueError(f"expected 3 values (heave, roll, pitch), got shape {out.shape}")
+    return out
+
+
 class World:
     """Thin accessor over a compiled scene: state in and out, by name.
 
@@ -282,6 +306,7 @@ class World:
         self._deck_dof = np.array(
             [model.joint(f"deck_{n}").dofadr[0] for n in ("heave", "roll", "pitch")]
         )
+        self._deck_mass = deck_mass_index(model, self._deck_dof)
         self._deck_body = model.body("deck").id
         self._deck_origin = model.body_pos[self._deck_body].copy()
         self._actuators = np.array([model.actuator(f"rotor_{i}").id for i in range(1, 5)])
@@ -298,8 +323,7 @@ class World:
         )
         self._deck_z0 = np.array([self._deck_origin[2]])
         self._top = np.zeros(1)
-        self._qacc_scratch = np.zeros(model.nv)
-        self._qfrc_scratch = np.zeros(model.nv)
+        self._no_accel = np.zeros(3)
         mujoco.mj_forward(model, self.data)
 
     # ----------------------------------------------------------------- deck
@@ -321,16 +345,15 @@ class World:
             velocity during each step and its velocity jumps between steps; the contact then
             feels the whole deck acceleration as velocity kicks, which makes a resting quad
             chatter on a vibrating deck (see models/README.md, "Deck").
+
+        :func:`quadsim.physics.kernels.drive_deck`, what the plant's compiled step runs.
         """
         data = self.data
-        data.qpos[self._deck_qpos] = pose
-        data.qvel[self._deck_dof] = rates
-        if accelerations is None:
-            data.qfrc_applied[self._deck_dof] = 0.0
-        else:
-            self._qacc_scratch[self._deck_dof] = accelerations  # its other entries stay 0
-            mujoco.mj_mulM(self.model, data, self._qfrc_scratch, self._qacc_scratch)
-            data.qfrc_applied[self._deck_dof] = self._qfrc_scratch[self._deck_dof]
+        accel = self._no_accel if accelerations is None else accelerations
+        kernels.drive_deck(
+            data.qpos, data.qvel, data.qfrc_applied, data.M, self._deck_qpos, self._deck_dof,
+            self._deck_mass, _vector3(pose), _vector3(rates), _vector3(accel),
+        )  # fmt: skip
 
     def drive_deck(self, motion: DeckMotion, t: float) -> None:
         """Set the deck to ``motion`` at time ``t`` (s), accelerations included."""

@@ -18,8 +18,8 @@ A MuJoCo *error* (not a warning) inside ``mj_step`` ends the process here instea
 raising ``mujoco.FatalError``.
 
 The cache of :func:`run_periods` lives in a folder named by a hash of this file,
-:mod:`quadsim.physics.fault_kernels`, :data:`quadsim.physics.kernels.SOURCES` and the
-controller kernel's cache folder (numba keys a cached function on its own file only).
+:data:`quadsim.physics.fault_kernels.SOURCES`, :data:`quadsim.physics.kernels.SOURCES` and
+the controller kernel's cache folder (numba keys a cached function on its own file only).
 """
 
 from __future__ import annotations
@@ -45,7 +45,7 @@ _HERE = Path(__file__).resolve()
 
 
 def _cache_dir() -> Path:
-    sources = (_HERE, Path(fault_kernels.__file__).resolve(), *kernels.SOURCES)
+    sources = (_HERE, *fault_kernels.SOURCES, *kernels.SOURCES)
     return source_cache(_HERE.parent, "periods", sources, salt=CONTROLLER_CACHE.name)
 
 
@@ -98,10 +98,11 @@ def run_periods(
     warning: np.ndarray,
     controller: tuple,
     faults: tuple,
-    observed: tuple,
-    physics: tuple,
-    plant: tuple,
-    record: tuple,
+    observed: kernels.Observed,
+    mj: kernels.MjViews,
+    plant: kernels.PlantArrays,
+    recording: kernels.Recording,
+    warned: tuple,
 ) -> tuple[int, int]:
     """Control periods ``k0 .. k1 - 1`` (table chunk starting at period ``kt``).
 
@@ -111,11 +112,9 @@ def run_periods(
     world's ``data.warning.number``; ``controller`` = (P, S, F, forces, internals) of the
     compiled cascade and the internals to record; ``faults`` = (table, last, held, limits,
     forces, actuators) of :mod:`quadsim.physics.fault_kernels` (``forces`` the buffer of the
-    forces the actuators get); ``observed`` = (truth, measured,
-    reference); ``physics`` = (qpos, qvel, ctrl, qfrc_applied, xfrc_applied, M,
-    actuator_force, qfrc_constraint); ``plant`` = (tables, reference table, index, params,
-    state, flags, alive, periods, surfaces, site_pos, no warning (N,), warned (N,)); ``record``
-    = the recorder's (floats, times, airborne, internals).
+    forces the actuators get); ``observed``, ``mj``, ``plant`` and ``recording`` the
+    kernels' groups (:class:`quadsim.physics.kernels.Observed`, ...); ``warned`` = (all
+    false (N,), scratch (N,)) for the warning check of the health checks.
 
     Returns ``(k, code)``: the last period run and 0 if every period ran (``k = k1 - 1``);
     else code ``1 | (act flags << 1)`` when :func:`kernels.act` flagged period ``k`` (its
@@ -130,32 +129,22 @@ def run_periods(
     for i in range(fault_table.shape[0]):
         faulted = faulted or fault_table[i, 0, 0] != 0.0
     applied = fault_forces if faulted else forces
-    truth, measured, reference = observed
-    qpos, qvel, ctrl, qfrc_applied, xfrc_applied, mass, actuator_force, constraint = physics
-    table, ref_table, index, params, state, flags, alive, periods, surfaces, site_pos = plant[:10]
-    no_warning, warned = plant[10], plant[11]
-    rows, times, airborne, rows_internals = record
+    commands = kernels.Commands(forces, applied, recorded)
+    measured, reference = observed.measured, observed.reference
+    no_warning, seen_warning = warned
     for k in range(k0, k1):
         kk = k - kt
-        kernels.observe(
-            kk, j0 + (k - k0) * stride, qpos, qvel, index, params, samples, truth, measured,
-            ref_table, reference,
-        )  # fmt: skip
+        kernels.observe(kk, j0 + (k - k0) * stride, samples, mj, plant, observed)
         t = k * dt
         if faulted:
             fault_kernels.sense(t, measured, fault_table, fault_last)
         cascade.step(t, measured, reference, P, S, F, forces, internals)
         if faulted:
             fault_kernels.actuate(
-                t, forces, applied, actuator_force, actuators, fault_table, fault_held, limits
+                t, forces, applied, mj.actuator_force, actuators, fault_table, fault_held, limits
             )
         r = k // every if k % every == 0 else -1
-        out = kernels.act(
-            k, t, kk, r, forces, applied, recorded, truth, measured, reference, qpos, qvel,
-            ctrl, qfrc_applied, xfrc_applied, mass, actuator_force, table, index, params,
-            state, flags, alive, periods, surfaces, site_pos, rows, times, airborne,
-            rows_internals,
-        )  # fmt: skip
+        out = kernels.act(k, t, kk, r, commands, observed, mj, plant, recording)
         if out != 0:
             return k, 1 | (out << 1)
         envelope = k % health_every == 0
@@ -164,15 +153,11 @@ def run_periods(
             last = j == substeps - 1
             seen = no_warning
             if envelope and last:
-                warned[0] = False
+                seen_warning[0] = False
                 for w in range(warning.shape[0]):
-                    warned[0] = warned[0] or warning[w] != 0
-                seen = warned
-            out = kernels.after_step(
-                j, last, t + j * h + h, kk, envelope, qpos, qvel, qfrc_applied, xfrc_applied,
-                mass, constraint, actuator_force, table, index, params, state, flags, alive,
-                seen, surfaces, site_pos,
-            )  # fmt: skip
+                    seen_warning[0] = seen_warning[0] or warning[w] != 0
+                seen = seen_warning
+            out = kernels.after_step(j, last, t + j * h + h, kk, envelope, seen, mj, plant)
         if out & 1:
             return k, 2
     return k1 - 1, 0

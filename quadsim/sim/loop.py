@@ -99,7 +99,7 @@ class Loop:
         self.recorder = Recorder(self.plant.n_steps, internal_names, telemetry)
         if self.recorder.width != kernels.ROW_WIDTH:
             raise AssertionError("telemetry COLUMNS and kernels.act disagree on the row")
-        self.plant.params[:, kernels.P_NOISE] = self.sensors.on
+        self.plant.params.noise = self.sensors.on
         self.alive = np.ones(n, dtype=bool)
         self.status = [RunStatus.OK] * n
         self.reason = [""] * n
@@ -195,10 +195,10 @@ class Loop:
 
     def _bad_commands(self, t: float) -> None:
         """Stop the worlds the last :meth:`act` flagged for a non-finite command."""
-        bad = self.plant.flags[:, kernels.F_BAD]
+        bad = self.plant.state.bad
         reason = f"the controller returned non-finite rotor forces at t = {t:.3f} s"
         self._stop([(int(i), RunStatus.DIVERGED, reason) for i in np.flatnonzero(bad)], t)
-        bad[:] = 0
+        bad[:] = False
 
     def _stop(self, failures: list[Failure], t: float) -> None:
         for i, status, reason in failures:

@@ -13,9 +13,10 @@ disturbance plus ground-effect wrench) and :meth:`Plant.advance` (the physics st
 worlds still alive, after each the deck and floor contact forces, the lift-off detectors
 and the next step's preparation; after the last the health checks): three compiled calls
 (:func:`kernels.observe`, :func:`kernels.act`, :func:`kernels.after_step`) on arrays bound
-once, plus ``mj_step`` / ``Batch.step``. Their packed columns are the ``kernels.P_*``
-(:attr:`Plant.params`), ``S_*`` (:attr:`Plant.state`), ``F_*`` (:attr:`Plant.flags`) and
-``I_*`` (:attr:`Plant.index`) constants.
+once, plus ``mj_step`` / ``Batch.step``. Their arrays are named records
+(``kernels.INDEX``: :attr:`Plant.index`, ``PARAMS``: :attr:`Plant.params`, ``STATE``:
+:attr:`Plant.state`, ``SURFACE``: :attr:`Plant.surfaces`), passed in the kernels' groups
+(``kernels.MjViews``, ``PlantArrays``, ``Observed``, ``Commands``, ``Recording``).
 """
 
 from __future__ import annotations
@@ -40,7 +41,7 @@ from quadsim.physics.from_scenario import (
 )
 from quadsim.physics.ground_effect import RAY_MARGIN, ray_surfaces, rotor_radius
 from quadsim.physics.sensors import SensorBank
-from quadsim.physics.world import World
+from quadsim.physics.world import World, deck_mass_index
 from quadsim.sim import compiled_loop
 from quadsim.sim.backends import BatchBackend, DataBackend
 from quadsim.sim.result import RunStatus
@@ -82,18 +83,20 @@ def compiled_model(scenario: Scenario) -> mujoco.MjModel:
     return copy.copy(model)
 
 
-def deck_mass_index(model: mujoco.MjModel, dofs: np.ndarray) -> np.ndarray:
-    """Addresses in ``data.M`` (lower-triangle CSR) of the (3, 3) deck block, -1 at its
-    structural zeros."""
-    index = np.full((len(dofs), len(dofs)), -1, dtype=np.int64)
-    for a, da in enumerate(dofs.tolist()):
-        for b, db in enumerate(dofs.tolist()):
-            row, col = max(da, db), min(da, db)
-            start = model.M_rowadr[row]
-            cols = model.M_colind[start : start + model.M_rownnz[row]].tolist()
-            if col in cols:
-                index[a, b] = start + cols.index(col)
-    return index
+def _pack(layout: np.dtype, shape: int | tuple[int, ...], values: dict) -> np.recarray:
+    """Records of ``layout`` with every field written from ``values`` (a field name to
+    what numpy broadcasts into it); a field without a value, or a value without a field,
+    raises (no field is left at a silent zero)."""
+    names = set(layout.names)
+    if names != values.keys():
+        raise KeyError(
+            f"{layout}: missing {sorted(names - values.keys())}, "
+            f"unknown {sorted(values.keys() - names)}"
+        )
+    out = kernels.records(layout, shape)
+    for name in layout.names:
+        out[name] = values[name]
+    return out
 
 
 def _initial_world(scenario: Scenario, world: World, deck) -> np.ndarray:
@@ -174,23 +177,26 @@ class Plant:
         self.backend = BatchBackend(worlds, nthread) if batch else DataBackend(worlds[0])
         self.n_steps = np.array([s.n_control_steps for s in scenarios])
         self._constants(worlds[0].model, [w.model for w in worlds])
-        self.state = np.zeros((n, kernels.STATE_WIDTH))
-        """(N, STATE_WIDTH) float state (``kernels.S_*``)."""
-        self.state[:, kernels.S_LOW_SINCE] = np.nan
-        self.state[:, kernels.S_LIFTOFF_TIME] = np.nan
-        self.flags = np.zeros((n, kernels.FLAG_WIDTH), dtype=np.int64)
-        """(N, FLAG_WIDTH) int state (``kernels.F_*``)."""
+        self.state = kernels.records(kernels.STATE, n)
+        """(N,) ``kernels.STATE`` records: what the kernels carry from step to step."""
+        self.state.low_since = np.nan
+        self.state.liftoff_time = np.nan
         self._read_contacts()
         self.tables: TimeTables | None = None
         self._no_warning = np.zeros(n, dtype=bool)
         self._warned = np.zeros(n, dtype=bool)
         self._ids = np.arange(n)
         self._bound: tuple | None = None
+        """(tables, MjViews, PlantArrays, Recording) as last bound (:meth:`_bind`)."""
+        self._alive: np.ndarray | None = None
+        self._periods: np.ndarray | None = None
+        self._recorder: Recorder | None = None
 
     def _constants(self, model: mujoco.MjModel, models: list[mujoco.MjModel]) -> None:
         """Addresses (shared: one MjData layout) into :attr:`index`, per-world numbers into
-        :attr:`params` (N, PARAM_WIDTH), the ray geometry into :attr:`surfaces`."""
-        k, sc = kernels, self.scenarios
+        :attr:`params`, the ray geometry into :attr:`surfaces` (``kernels.INDEX``,
+        ``PARAMS``, ``SURFACE``)."""
+        sc = self.scenarios
         root = model.joint("root")
         self.qadr, self.vadr = int(root.qposadr[0]), int(root.dofadr[0])
         names = ("heave", "roll", "pitch")
@@ -201,48 +207,51 @@ class Plant:
         surfaces = [ray_surfaces(m) for m in models]
         self.analytic = all(a for _, a in surfaces)
         """Whether the ground-effect rays are intersected in the kernel (else ``mj_ray``)."""
-        index = np.zeros(k.INDEX_WIDTH, dtype=np.int64)
-        index[[k.I_QADR, k.I_VADR, k.I_BODY, k.I_ANALYTIC]] = (
-            self.qadr, self.vadr, self.body, int(self.analytic)
-        )  # fmt: skip
-        index[k.I_DECK_QPOS : k.I_DECK_QPOS + 3] = deck_qpos
-        index[k.I_DECK_DOF : k.I_DECK_DOF + 3] = deck_dof
-        index[k.I_ACTUATOR : k.I_ACTUATOR + 4] = self.actuators
-        index[k.I_MASS : k.I_MASS + 9] = deck_mass_index(model, deck_dof).ravel()
-        self.index = index
-        """(INDEX_WIDTH,) int64 addresses (``kernels.I_*``)."""
+        self.index = _pack(kernels.INDEX, 1, {
+            "qadr": self.qadr,
+            "vadr": self.vadr,
+            "body": self.body,
+            "analytic": self.analytic,
+            "deck_qpos": deck_qpos,
+            "deck_dof": deck_dof,
+            "actuator": self.actuators,
+            "deck_mass": deck_mass_index(model, deck_dof),
+        })  # fmt: skip
+        """(1,) ``kernels.INDEX``: the addresses into the MuJoCo arrays."""
         deck_body = model.body("deck").id
         sites = [model.site(f"rotor_{i}").id for i in range(1, 5)]
         bounds = [World.obstacle_bounds(m) for m in models]
         self.site_pos = np.array([m.site_pos[sites] for m in models])
         ge = [s.vehicle.ground_effect for s in sc]
         reach = np.linalg.norm(self.site_pos, axis=2).max(axis=1)
-        p = self.params = np.zeros((self.n, k.PARAM_WIDTH))
-        """(N, PARAM_WIDTH) per-world constants (``kernels.P_*``)."""
-        p[:, k.P_THRESHOLD] = [s.liftoff.threshold for s in sc]
-        p[:, k.P_HOLD_TIME] = [s.liftoff.hold_time for s in sc]
-        p[:, k.P_MAX_DISTANCE] = [s.envelope.max_distance for s in sc]
-        p[:, k.P_MAX_SPEED] = [s.envelope.max_speed for s in sc]
-        p[:, k.P_DECK_ENABLED] = [s.deck.enabled for s in sc]
-        p[:, k.P_DECK_Z0] = [m.body_pos[deck_body, 2] for m in models]
-        p[:, k.P_DECK_XY : k.P_DECK_XY + 2] = [m.body_pos[deck_body, :2] for m in models]
-        p[:, k.P_STATIC_TOP] = [b[0] for b in bounds]
-        p[:, k.P_DECK_REACH] = [b[2] for b in bounds]
-        p[:, k.P_GROUND_EFFECT] = [g.enabled for g in ge]
-        p[:, k.P_ROTOR_RADIUS] = [rotor_radius(m, g) for m, g in zip(models, ge, strict=True)]
-        p[:, k.P_MAX_FACTOR] = [g.max_factor for g in ge]
-        p[:, k.P_MAX_HEIGHT] = [g.max_height for g in ge]
-        p[:, k.P_CLEAR_HEIGHT] = reach + p[:, k.P_MAX_HEIGHT] + RAY_MARGIN
-        p[:, k.P_N_STEPS] = self.n_steps
-        p[:, k.P_ORIGIN : k.P_ORIGIN + 3] = self.origin
-        for i, s in enumerate(sc):
-            vehicle = true_vehicle_params(s)
-            p[i, k.P_SCALE : k.P_SCALE + 6] = [vehicle.mass] * 3 + list(vehicle.inertia)
-            p[i, k.P_AERODYNAMICS] = s.vehicle.aerodynamics.enabled
-            p[i, k.P_AERO : k.P_AERO + 4] = coefficients(s.vehicle.aerodynamics)[0]
+        max_height = np.array([g.max_height for g in ge])
+        vehicles = [true_vehicle_params(s) for s in sc]
+        self.params = _pack(kernels.PARAMS, self.n, {
+            "threshold": [s.liftoff.threshold for s in sc],
+            "hold_time": [s.liftoff.hold_time for s in sc],
+            "max_distance": [s.envelope.max_distance for s in sc],
+            "max_speed": [s.envelope.max_speed for s in sc],
+            "n_steps": self.n_steps,
+            "noise": False,  # the loop's sensor bank says (quadsim.sim.loop.Loop)
+            "origin": self.origin,
+            "deck_enabled": [s.deck.enabled for s in sc],
+            "deck_z0": [m.body_pos[deck_body, 2] for m in models],
+            "deck_xy": [m.body_pos[deck_body, :2] for m in models],
+            "static_top": [b[0] for b in bounds],
+            "deck_reach": [b[2] for b in bounds],
+            "ground_effect": [g.enabled for g in ge],
+            "rotor_radius": [rotor_radius(m, g) for m, g in zip(models, ge, strict=True)],
+            "max_factor": [g.max_factor for g in ge],
+            "max_height": max_height,
+            "clear_height": reach + max_height + RAY_MARGIN,
+            "scale": [[v.mass] * 3 + list(v.inertia) for v in vehicles],
+            "aerodynamics": [s.vehicle.aerodynamics.enabled for s in sc],
+            "aero": [coefficients(s.vehicle.aerodynamics)[0] for s in sc],
+        })  # fmt: skip
+        """(N,) ``kernels.PARAMS``: the per-world constants."""
         count = max(len(rows) for rows, _ in surfaces)
-        self.surfaces = np.zeros((self.n, count, k.SURFACE_WIDTH))
-        """(N, G, SURFACE_WIDTH) what the ground-effect rays can hit (``kernels.G_*``)."""
+        self.surfaces = kernels.records(kernels.SURFACE, (self.n, count))
+        """(N, G) ``kernels.SURFACE``: what the ground-effect rays can hit (kind 0 pads)."""
         for i, (rows, _) in enumerate(surfaces):
             self.surfaces[i, : len(rows)] = rows
 
@@ -255,22 +264,22 @@ class Plant:
     @property
     def airborne(self) -> np.ndarray:
         """(N,) bool: the lift-off detectors' state (a new array)."""
-        return self.flags[:, kernels.F_AIRBORNE] != 0
+        return self.state.airborne.copy()
 
     @property
     def liftoff_time(self) -> np.ndarray:
         """(N,) s, start of the window that lifted each world off (NaN: none), a view."""
-        return self.state[:, kernels.S_LIFTOFF_TIME]
+        return self.state.liftoff_time
 
     @property
     def recontacts(self) -> np.ndarray:
         """(N,) re-contacts after lift-off, a view."""
-        return self.flags[:, kernels.F_RECONTACTS]
+        return self.state.recontacts
 
     @property
     def deck_force(self) -> np.ndarray:
         """(N,) N, deck contact normal force of the most recent physics step, a view."""
-        return self.state[:, kernels.S_DECK_FORCE]
+        return self.state.deck_force
 
     def rotor_forces(self) -> np.ndarray:
         """(N, 4) N, thrust each rotor produced in the most recent step (a new array)."""
@@ -303,13 +312,13 @@ class Plant:
     ) -> None:
         """At ``t_k``: the true state (N, 15) into ``truth``, plus the sensor ``noise``
         (:meth:`quadsim.physics.sensors.SensorBank.next_sample`) where
-        ``params[:, P_NOISE]`` into ``measured``, the reference (N, 12) into
-        ``reference`` (:func:`kernels.observe`)."""
-        b, t = self.backend, self.load_tables(k)
-        kernels.observe(
-            k - t.k0, noise[1], b.qpos, b.qvel, self.index, self.params, noise[0], truth,
-            measured, t.reference, reference,
-        )  # fmt: skip
+        ``params.noise`` into ``measured``, the reference (N, 12) into ``reference``
+        (:func:`kernels.observe`)."""
+        t = self.load_tables(k)
+        if self._bound is None or self._bound[0] is not t:
+            self._bind(t)
+        observed = kernels.Observed(truth, measured, reference)
+        kernels.observe(k - t.k0, noise[1], noise[0], self._bound[1], self._bound[2], observed)
 
     # ---------------------------------------------------------------- writing
     def act(
@@ -328,11 +337,12 @@ class Plant:
         reference), ``alive`` and ``periods`` updated and the first physics step prepared
         (:func:`kernels.act`, whose flags it returns)."""
         t = self.load_tables(k)
-        if self._bound is None or self._bound[0] is not t:
+        if self._bound is None or self._bound[0] is not t or self._alive is not alive:
             self._bind(t, alive, periods, recorder)
+        _, mj, plant, recording = self._bound
         out = kernels.act(
-            k, k * self.dt, k - t.k0, recorder.row(k), command, forces, internals, *observed,
-            *self._bound[1],
+            k, k * self.dt, k - t.k0, recorder.row(k), kernels.Commands(command, forces,
+            internals), kernels.Observed(*observed), mj, plant, recording,
         )  # fmt: skip
         if out & 4:
             self._rays(alive)
@@ -349,21 +359,21 @@ class Plant:
         last = self.substeps - 1
         for j in range(self.substeps):
             step(ids)
-            if b.qfrc_constraint is not self._bound[3]:  # a batch's first step: outputs bound
-                self._bind(t, alive, *self._bound[4])
-            state, tail = self._bound[2]
+            if b.qfrc_constraint is not self._bound[1].qfrc_constraint:  # a batch's first step
+                self._bind(t)
             if envelope and j == last:
                 warned = b.warned()
             out = kernels.after_step(
-                j, j == last, t0 + j * h + h, kk, envelope, *state, warned, *tail
-            )
+                j, j == last, t0 + j * h + h, kk, envelope, warned, self._bound[1],
+                self._bound[2],
+            )  # fmt: skip
             if out & 4:
                 self._rays(alive)
         return self.failures(t0 + self.dt) if out & 1 else []
 
     def failures(self, t: float) -> list[Failure]:
         """The worlds whose last health checks (at time ``t``) failed, with their reasons."""
-        codes = self.flags[:, kernels.F_CODE]
+        codes = self.state.code
         return [(i, *self._reason(i, int(codes[i]), t)) for i in np.flatnonzero(codes)]
 
     @property
@@ -390,10 +400,11 @@ class Plant:
         ``controller``: the compiled cascade's (P, S, F, forces, internals) and the
         internals to record; ``faults``: ``quadsim.physics.faults.FaultBank.arrays``."""
         t = self.load_tables(k)
-        if self._bound is None or self._bound[0] is not t:
+        if self._bound is None or self._bound[0] is not t or self._alive is not alive:
             self._bind(t, alive, periods, recorder)
         noise, j, count, stride = sensors.samples(min(limit, t.k1) - k)
         b = self.backend
+        _, mj, plant, recording = self._bound
         return compiled_loop.run_periods(
             k, k + count, t.k0,
             (self.dt, self.h, self.substeps, HEALTH_CHECK_EVERY, recorder.every),
@@ -402,34 +413,49 @@ class Plant:
             b.data.warning.number,
             controller,
             faults,
-            observed,
-            (b.qpos, b.qvel, b.ctrl, b.qfrc_applied, b.xfrc_applied, b.M, b.actuator_force,
-             b.qfrc_constraint),
-            (t.physics, t.reference, self.index, self.params, self.state, self.flags, alive,
-             periods, self.surfaces, self.site_pos, self._no_warning, self._warned),
-            (recorder.floats, recorder.times, recorder.airborne, recorder.internals),
+            kernels.Observed(*observed),
+            mj,
+            plant,
+            recording,
+            (self._no_warning, self._warned),
         )  # fmt: skip
 
     def _bind(
-        self, t: TimeTables, alive: np.ndarray, periods: np.ndarray, recorder: Recorder
+        self,
+        t: TimeTables,
+        alive: np.ndarray | None = None,
+        periods: np.ndarray | None = None,
+        recorder: Recorder | None = None,
     ) -> None:
-        """The array arguments of :func:`kernels.act` and :func:`kernels.after_step` that
-        stay the same objects until the tables change (bound once per chunk)."""
+        """The kernels' groups of arrays that stay the same objects until the tables (or a
+        batch's outputs, after its first step) change: ``(t, MjViews, PlantArrays,
+        Recording)`` into :attr:`_bound`; ``alive``, ``periods`` and ``recorder`` None: those
+        bound last (before the first :meth:`act`, for :meth:`observe`: none, all worlds
+        stopped)."""
+        if alive is None:
+            alive, periods, recorder = self._alive, self._periods, self._recorder
+        self._alive, self._periods, self._recorder = alive, periods, recorder
+        if alive is None:
+            alive, periods = np.zeros(self.n, dtype=bool), np.zeros(self.n, dtype=np.intp)
         b = self.backend
-        physics = (b.qpos, b.qvel, b.ctrl, b.qfrc_applied, b.xfrc_applied, b.M)
-        shared = (t.physics, self.index, self.params, self.state, self.flags, alive)
-        act = (
-            *physics, b.actuator_force, *shared, periods, self.surfaces, self.site_pos,
-            recorder.floats, recorder.times, recorder.airborne, recorder.internals,
-        )  # fmt: skip
-        after = (*physics[:2], b.qfrc_applied, b.xfrc_applied, b.M, b.qfrc_constraint)
-        self._bound = (
-            t,
-            act,
-            ((*after, b.actuator_force, *shared), (self.surfaces, self.site_pos)),
-            b.qfrc_constraint,
-            (periods, recorder),
+        mj = kernels.MjViews._make(getattr(b, name) for name in kernels.MjViews._fields)
+        plant = kernels.PlantArrays(
+            table=kernels.table_rows(t.physics),
+            reference=t.reference,
+            index=self.index,
+            params=self.params,
+            state=self.state,
+            alive=alive,
+            periods=periods,
+            surfaces=self.surfaces,
+            site_pos=self.site_pos,
         )
+        recording = None
+        if recorder is not None:
+            recording = kernels.Recording(
+                recorder.floats, recorder.times, recorder.airborne, recorder.internals
+            )
+        self._bound = (t, mj, plant, recording)
 
     def stopped(self, alive: np.ndarray) -> None:
         """Note that ``alive`` changed (the worlds :meth:`advance` steps)."""
@@ -437,29 +463,28 @@ class Plant:
 
     def _read_contacts(self) -> None:
         b, deck, floor = self.backend, np.zeros(self.n), np.zeros(self.n)
+        ix = self.index[0]
         kernels.contact_forces(
-            b.qpos, b.qfrc_constraint, self.vadr, self.index[kernels.I_DECK_QPOS :][:3],
-            self.index[kernels.I_DECK_DOF :][:3], self.params[:, kernels.P_DECK_ENABLED] != 0,
-            deck, floor,
+            b.qpos, b.qfrc_constraint, self.vadr, ix.deck_qpos, ix.deck_dof,
+            self.params.deck_enabled.copy(), deck, floor,
         )  # fmt: skip
-        self.state[:, kernels.S_DECK_FORCE] = deck
-        self.state[:, kernels.S_FLOOR_FORCE] = floor
+        self.state.deck_force = deck
+        self.state.floor_force = floor
 
     def _rays(self, alive: np.ndarray) -> None:
-        """The ground effect by ``mj_ray`` of the worlds ``state[:, S_NEAR]`` marks (scenes
+        """The ground effect by ``mj_ray`` of the worlds ``state.near`` marks (scenes
         :func:`ray_surfaces` does not cover), added to their wrench in ``xfrc_applied``."""
-        near = np.flatnonzero(self.state[:, kernels.S_NEAR] != 0.0)
+        near = np.flatnonzero(self.state.near)
         qpos, p = self.backend.qpos, self.params
         sites, axis = np.zeros((self.n, 4, 3)), np.zeros((self.n, 3))
         kernels.rotor_rays(qpos, self.qadr, self.site_pos, sites, axis)
         dist = self.backend.ray(sites, -axis, near)
-        wrench = self.state[:, kernels.S_WRENCH : kernels.S_WRENCH + 6].copy()
+        wrench = self.state.wrench.copy()
         kernels.ground_effect_wrench(
-            dist, self.rotor_forces(), qpos, self.qadr, sites, axis,
-            p[:, kernels.P_ROTOR_RADIUS].copy(), p[:, kernels.P_MAX_FACTOR].copy(),
-            p[:, kernels.P_MAX_HEIGHT].copy(), near, wrench,
+            dist, self.rotor_forces(), qpos, self.qadr, sites, axis, p.rotor_radius.copy(),
+            p.max_factor.copy(), p.max_height.copy(), near, wrench,
         )  # fmt: skip
-        self.state[:, kernels.S_WRENCH : kernels.S_WRENCH + 6] = wrench
+        self.state.wrench = wrench
         self.backend.xfrc_applied[near, self.body] = wrench[near]
 
     # ----------------------------------------------------------------- health
@@ -469,14 +494,14 @@ class Plant:
         if code == 2:
             return RunStatus.DIVERGED, (
                 f"left the flight envelope at t = {t:.3f} s: distance from the origin "
-                f"{self.state[i, kernels.S_DISTANCE]:.1f} m > envelope.max_distance = "
-                f"{self.params[i, kernels.P_MAX_DISTANCE]:g} m"
+                f"{self.state.distance[i]:.1f} m > envelope.max_distance = "
+                f"{self.params.max_distance[i]:g} m"
             )
         if code == 3:
             return RunStatus.DIVERGED, (
                 f"left the flight envelope at t = {t:.3f} s: speed "
-                f"{self.state[i, kernels.S_SPEED]:.1f} m/s > envelope.max_speed = "
-                f"{self.params[i, kernels.P_MAX_SPEED]:g} m/s"
+                f"{self.state.speed[i]:.1f} m/s > envelope.max_speed = "
+                f"{self.params.max_speed[i]:g} m/s"
             )
         if code == 4:
             text = self.backend.warning_text(i)

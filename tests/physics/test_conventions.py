@@ -145,3 +145,40 @@ def test_compiled_measurement_equals_the_array_functions() -> None:
         np.testing.assert_allclose(
             rates, body_rates_to_euler_rates(ref, omega), rtol=1e-9, atol=1e-9
         )
+
+
+def test_the_kernels_scalar_wrap_is_the_array_one_bit_for_bit() -> None:
+    """The one compiled wrap of the plant (``rotation_kernels.wrap_angle``: the noisy yaw
+    in ``kernels.observe``, the biased yaw in ``fault_kernels.sense``) equals the array
+    convention on random angles and at the +-pi edges and their neighbours."""
+    from quadsim.physics.rotation_kernels import wrap_angle as scalar_wrap
+
+    pi = np.pi
+    edges = [0.0, -0.0, pi, -pi, 3 * pi, -3 * pi, 2 * pi, -2 * pi, 1e-300, -1e-300, 1e6, -1e6]
+    edges += [np.nextafter(a, d) for a in (pi, -pi, 3 * pi, -3 * pi) for d in (-np.inf, np.inf)]
+    angles = np.concatenate([edges, RNG.uniform(-50, 50, 2000), RNG.uniform(-4, 4, 2000)])
+    want = wrap_angle(angles)
+    got = np.array([scalar_wrap(float(a)) for a in angles])
+    np.testing.assert_array_equal(got, want)
+    assert np.all(np.abs(got) <= pi)  # -pi itself: the rounding of (pi - a) mod 2 pi next to +-pi
+
+
+def test_the_kernels_rotation_entries_are_the_array_conventions() -> None:
+    """``rotation_kernels``: the Z-Y-X entries equal ``euler_zyx_to_matrix`` bit for bit
+    (the same products in the same order; the deck's ``Ry Rx`` is yaw 0), the quaternion
+    entries ``quat_to_matrix`` to round-off."""
+    from quadsim.physics.rotation_kernels import (
+        deck_matrix_entries,
+        euler_matrix_entries,
+        quat_matrix_entries,
+    )
+
+    for e in EULERS[:100]:
+        want = euler_zyx_to_matrix(*e)
+        np.testing.assert_array_equal(np.reshape(euler_matrix_entries(*e), (3, 3)), want)
+        deck = euler_zyx_to_matrix(e[0], e[1], 0.0)
+        np.testing.assert_array_equal(np.reshape(deck_matrix_entries(e[0], e[1]), (3, 3)), deck)
+        q = euler_zyx_to_quat_wxyz(*e) * RNG.uniform(0.5, 2.0)  # not unit: normalised
+        np.testing.assert_allclose(
+            np.reshape(quat_matrix_entries(*q), (3, 3)), quat_to_matrix(q), atol=1e-15
+        )
