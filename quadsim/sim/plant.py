@@ -186,8 +186,12 @@ class Plant:
         self._no_warning = np.zeros(n, dtype=bool)
         self._warned = np.zeros(n, dtype=bool)
         self._ids = np.arange(n)
-        self._bound: tuple | None = None
-        """(tables, MjViews, PlantArrays, Recording) as last bound (:meth:`_bind`)."""
+        self._bound: TimeTables | None = None
+        """The tables the kernels' groups below were bound for (:meth:`_bind`)."""
+        self._mj: kernels.MjViews | None = None
+        self._arrays: kernels.PlantArrays | None = None
+        self._recording: kernels.Recording | None = None
+        self._observed: kernels.Observed | None = None
         self._alive: np.ndarray | None = None
         self._periods: np.ndarray | None = None
         self._recorder: Recorder | None = None
@@ -315,10 +319,10 @@ class Plant:
         ``params.noise`` into ``measured``, the reference (N, 12) into ``reference``
         (:func:`kernels.observe`)."""
         t = self.load_tables(k)
-        if self._bound is None or self._bound[0] is not t:
+        if self._bound is not t:
             self._bind(t)
-        observed = kernels.Observed(truth, measured, reference)
-        kernels.observe(k - t.k0, noise[1], noise[0], self._bound[1], self._bound[2], observed)
+        observed = self._observed_group((truth, measured, reference))
+        kernels.observe(k - t.k0, noise[1], noise[0], self._mj, self._arrays, observed)
 
     # ---------------------------------------------------------------- writing
     def act(
@@ -337,12 +341,12 @@ class Plant:
         reference), ``alive`` and ``periods`` updated and the first physics step prepared
         (:func:`kernels.act`, whose flags it returns)."""
         t = self.load_tables(k)
-        if self._bound is None or self._bound[0] is not t or self._alive is not alive:
+        if self._bound is not t or self._alive is not alive:
             self._bind(t, alive, periods, recorder)
-        _, mj, plant, recording = self._bound
         out = kernels.act(
-            k, k * self.dt, k - t.k0, recorder.row(k), kernels.Commands(command, forces,
-            internals), kernels.Observed(*observed), mj, plant, recording,
+            k, k * self.dt, k - t.k0, recorder.row(k),
+            kernels.Commands(command, forces, internals), self._observed_group(observed),
+            self._mj, self._arrays, self._recording,
         )  # fmt: skip
         if out & 4:
             self._rays(alive)
@@ -359,14 +363,13 @@ class Plant:
         last = self.substeps - 1
         for j in range(self.substeps):
             step(ids)
-            if b.qfrc_constraint is not self._bound[1].qfrc_constraint:  # a batch's first step
+            if b.qfrc_constraint is not self._mj.qfrc_constraint:  # a batch's first step
                 self._bind(t)
             if envelope and j == last:
                 warned = b.warned()
             out = kernels.after_step(
-                j, j == last, t0 + j * h + h, kk, envelope, warned, self._bound[1],
-                self._bound[2],
-            )  # fmt: skip
+                j, j == last, t0 + j * h + h, kk, envelope, warned, self._mj, self._arrays
+            )
             if out & 4:
                 self._rays(alive)
         return self.failures(t0 + self.dt) if out & 1 else []
@@ -400,11 +403,10 @@ class Plant:
         ``controller``: the compiled cascade's (P, S, F, forces, internals) and the
         internals to record; ``faults``: ``quadsim.physics.faults.FaultBank.arrays``."""
         t = self.load_tables(k)
-        if self._bound is None or self._bound[0] is not t or self._alive is not alive:
+        if self._bound is not t or self._alive is not alive:
             self._bind(t, alive, periods, recorder)
         noise, j, count, stride = sensors.samples(min(limit, t.k1) - k)
         b = self.backend
-        _, mj, plant, recording = self._bound
         return compiled_loop.run_periods(
             k, k + count, t.k0,
             (self.dt, self.h, self.substeps, HEALTH_CHECK_EVERY, recorder.every),
@@ -413,10 +415,10 @@ class Plant:
             b.data.warning.number,
             controller,
             faults,
-            kernels.Observed(*observed),
-            mj,
-            plant,
-            recording,
+            self._observed_group(observed),
+            self._mj,
+            self._arrays,
+            self._recording,
             (self._no_warning, self._warned),
         )  # fmt: skip
 
@@ -428,18 +430,18 @@ class Plant:
         recorder: Recorder | None = None,
     ) -> None:
         """The kernels' groups of arrays that stay the same objects until the tables (or a
-        batch's outputs, after its first step) change: ``(t, MjViews, PlantArrays,
-        Recording)`` into :attr:`_bound`; ``alive``, ``periods`` and ``recorder`` None: those
-        bound last (before the first :meth:`act`, for :meth:`observe`: none, all worlds
-        stopped)."""
+        batch's outputs, after its first step) change: ``kernels.MjViews``,
+        ``kernels.PlantArrays`` and ``kernels.Recording`` for the tables ``t``; ``alive``,
+        ``periods`` and ``recorder`` None: those bound last (before the first :meth:`act`,
+        for :meth:`observe`: none, all worlds stopped)."""
         if alive is None:
             alive, periods, recorder = self._alive, self._periods, self._recorder
         self._alive, self._periods, self._recorder = alive, periods, recorder
         if alive is None:
             alive, periods = np.zeros(self.n, dtype=bool), np.zeros(self.n, dtype=np.intp)
         b = self.backend
-        mj = kernels.MjViews._make(getattr(b, name) for name in kernels.MjViews._fields)
-        plant = kernels.PlantArrays(
+        self._mj = kernels.MjViews._make(getattr(b, name) for name in kernels.MjViews._fields)
+        self._arrays = kernels.PlantArrays(
             table=kernels.table_rows(t.physics),
             reference=t.reference,
             index=self.index,
@@ -450,12 +452,19 @@ class Plant:
             surfaces=self.surfaces,
             site_pos=self.site_pos,
         )
-        recording = None
         if recorder is not None:
-            recording = kernels.Recording(
+            self._recording = kernels.Recording(
                 recorder.floats, recorder.times, recorder.airborne, recorder.internals
             )
-        self._bound = (t, mj, plant, recording)
+        self._bound = t
+
+    def _observed_group(self, observed: Sequence[np.ndarray]) -> kernels.Observed:
+        """(truth, measured, reference) as ``kernels.Observed``, the same object while the
+        loop passes the same arrays."""
+        group = self._observed
+        if group is None or any(a is not b for a, b in zip(group, observed, strict=True)):
+            group = self._observed = kernels.Observed(*observed)
+        return group
 
     def stopped(self, alive: np.ndarray) -> None:
         """Note that ``alive`` changed (the worlds :meth:`advance` steps)."""
