@@ -5,10 +5,12 @@
 ``ground_effect``, ``sensors`` (noise model), ``faults`` (actuator and sensor faults),
 ``conventions`` (frames, quaternion order, Euler angles: written once), ``analytic``
 (the paper's Newton-Euler model, the independent cross-check), ``from_scenario`` (the
-nominal and true vehicle, thrust limits and world a scenario describes), ``kernels`` and
-``rotation_kernels`` (the compiled per-period work on N worlds: measure, deck drive,
-telemetry row, contact force, lift-off, health), ``aerodynamics`` (rotor and body drag on
-the air-relative velocity) and ``channel_wrench`` (channel accelerations as a wrench).
+nominal and true vehicle, thrust limits and world a scenario describes), ``kernels`` (the
+compiled per-period work on N worlds in named layouts: measure, deck drive, telemetry row,
+contact force, lift-off, health), ``rotation_kernels`` (the scalar angle wrap and rotation
+matrices of all compiled plant code), ``fault_kernels`` (the compiled faults),
+``aerodynamics`` (rotor and body drag on the air-relative velocity) and ``channel_wrench``
+(channel accelerations as a wrench).
 
 May import: :mod:`quadsim.config`, :mod:`quadsim.errors`, :mod:`quadsim.resources`,
 :mod:`controllers` (interface and vehicle data only, and ``controllers.kernel.jit.cache_root``

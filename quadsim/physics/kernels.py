@@ -7,7 +7,6 @@ into, the MuJoCo state of a :class:`quadsim.sim.plant.Plant` (one ``MjData`` or 
 * :func:`measure`: the vehicle state as the controller contract's packed (N, 15) rows,
   position, velocity, Z-Y-X Euler angles (Qiao et al. 2022, Eq. 1), their rates
   ``W(phi, theta) omega`` and the body rates;
-* the deck joints' state and the feed-forward ``M_deck qdd_deck`` (:func:`act`);
 * :func:`contact_forces`: deck and floor normal forces from ``qfrc_constraint``;
 * :func:`obstacle_top`, :func:`rotor_rays` and :func:`ground_effect_wrench`: the
   Cheeseman-Bennett ground effect (``quadsim.physics.ground_effect``, Eq. 1);
