@@ -51,18 +51,16 @@ EXTRA = 4
 
 @numba.njit
 def _variant(
-    k0, k1, kt, timing, noise, mujoco_ptrs, warning, controller, faults, observed, mj, plant,
-    recording, warned, extra,
+    k0, k1, kt, timing, noise, step, warnings, controller, faults, observed, mj, plant,
+    recording, extra,
 ):  # fmt: skip
     """:func:`quadsim.sim.compiled_loop.run_periods` with part ``p`` (:data:`PARTS`) done
     ``extra[p]`` more times per period."""
     dt, h, substeps, health_every, every = timing
     samples, j0, stride = noise
-    step_fn, model, data = mujoco_ptrs
     P, S, F, forces, internals, recorded = controller
     commands = kernels.Commands(forces, forces, recorded)
     measured, reference = observed.measured, observed.reference
-    no_warning, seen_warning = warned
     S2, F2, forces2, internals2 = S.copy(), F.copy(), forces.copy(), internals.copy()
     for k in range(k0, k1):
         kk = k - kt
@@ -85,14 +83,15 @@ def _variant(
             return k, 1 | (out << 1)
         envelope = k % health_every == 0
         for j in range(substeps):
-            mj_step_at(step_fn, model, data)
+            mj_step_at(step.function, step.model, step.data)
             last = j == substeps - 1
-            seen = no_warning
+            seen = warnings.none
             if envelope and last:
-                seen_warning[0] = False
-                for w in range(warning.shape[0]):
-                    seen_warning[0] = seen_warning[0] or warning[w] != 0
-                seen = seen_warning
+                warned = False
+                for w in range(warnings.number.shape[0]):
+                    warned = warned or warnings.number[w] != 0
+                warnings.seen[0] = warned
+                seen = warnings.seen
             for _ in range(1 + extra[5]):
                 out = kernels.after_step(j, last, t + j * h + h, kk, envelope, seen, mj, plant)
         if out & 1:

@@ -25,6 +25,7 @@ here.
 
 from __future__ import annotations
 
+from collections import namedtuple
 from pathlib import Path
 
 import numpy as np
@@ -41,6 +42,7 @@ __all__ = [
     "LOSS",
     "SOURCES",
     "STUCK",
+    "FaultArrays",
     "actuate",
     "sense",
 ]
@@ -74,6 +76,10 @@ order."""
 
 LAST_WIDTH = 16
 """``last`` row: the measurement (15) and 1 once one was handed to the controller."""
+
+FaultArrays = namedtuple("FaultArrays", "table last held limits forces actuators")
+"""What :func:`sense` and :func:`actuate` work on (module docstring), ``forces`` the
+(N, 4) buffer of the forces the actuators get and ``actuators`` the rotor actuator ids."""
 
 
 @_jit_inline

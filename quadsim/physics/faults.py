@@ -350,11 +350,12 @@ class FaultBank:
         self._forces_view.flags.writeable = False
 
     @property
-    def arrays(self) -> tuple[np.ndarray, ...]:
-        """(table, last, held, limits, forces, actuators): what
-        :func:`quadsim.sim.compiled_loop.run_periods` passes to the two kernels (``forces``
-        the buffer :func:`fault_kernels.actuate` writes)."""
-        return self.table, self.last, self.held, self.limits, self.forces, self.actuators
+    def arrays(self) -> fk.FaultArrays:
+        """What :func:`quadsim.sim.compiled_loop.run_periods` passes to the two kernels
+        (``forces`` the buffer :func:`fault_kernels.actuate` writes)."""
+        return fk.FaultArrays(
+            self.table, self.last, self.held, self.limits, self.forces, self.actuators
+        )
 
     def sense(self, t: float, measured: np.ndarray) -> None:
         """Sensor faults at ``t`` on the (N, 15) rows, in place (:func:`fault_kernels.sense`)."""

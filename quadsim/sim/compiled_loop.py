@@ -25,10 +25,10 @@ the controller kernel's cache folder (numba keys a cached function on its own fi
 from __future__ import annotations
 
 import ctypes
+from collections import namedtuple
 from pathlib import Path
 
 import mujoco
-import numpy as np
 from llvmlite import ir
 from numba import types
 from numba.core import config as numba_config
@@ -39,9 +39,32 @@ from controllers.kernel.jit import CACHE_DIR as CONTROLLER_CACHE
 from controllers.kernel.jit import cached_jit, source_cache
 from quadsim.physics import fault_kernels, kernels
 
-__all__ = ["mj_step_address", "mj_step_at", "run_periods"]
+__all__ = [
+    "MjStep",
+    "NoiseRows",
+    "Timing",
+    "Warnings",
+    "mj_step_address",
+    "mj_step_at",
+    "run_periods",
+]
 
 _HERE = Path(__file__).resolve()
+
+
+Timing = namedtuple("Timing", "dt h substeps health_every every")
+"""The control period and physics step (s), physics steps per period, periods between
+envelope checks and between telemetry rows."""
+
+NoiseRows = namedtuple("NoiseRows", "samples first stride")
+"""Sensor noise samples (N, J, 15), the row of the first period and rows per period."""
+
+MjStep = namedtuple("MjStep", "function model data")
+"""The addresses of ``mj_step``, the ``MjModel`` and the ``MjData`` (:func:`mj_step_at`)."""
+
+Warnings = namedtuple("Warnings", "number none seen")
+"""The world's ``data.warning.number`` and two (N,) bool arrays for the health checks:
+all false, and the scratch that says whether a warning was raised."""
 
 
 def _cache_dir() -> Path:
@@ -92,71 +115,66 @@ def run_periods(
     k0: int,
     k1: int,
     kt: int,
-    timing: tuple,
-    noise: tuple,
-    mujoco_ptrs: tuple,
-    warning: np.ndarray,
+    timing: Timing,
+    noise: NoiseRows,
+    step: MjStep,
+    warnings: Warnings,
     controller: tuple,
-    faults: tuple,
+    faults: fault_kernels.FaultArrays,
     observed: kernels.Observed,
     mj: kernels.MjViews,
     plant: kernels.PlantArrays,
     recording: kernels.Recording,
-    warned: tuple,
 ) -> tuple[int, int]:
     """Control periods ``k0 .. k1 - 1`` (table chunk starting at period ``kt``).
 
-    ``timing`` = (dt, h, physics steps per period, periods between envelope checks,
-    telemetry ``every``); ``noise`` = (samples (N, J, 15), first row, rows per period);
-    ``mujoco_ptrs`` = (``mj_step``, ``MjModel``, ``MjData`` addresses); ``warning`` the
-    world's ``data.warning.number``; ``controller`` = (P, S, F, forces, internals) of the
-    compiled cascade and the internals to record; ``faults`` = (table, last, held, limits,
-    forces, actuators) of :mod:`quadsim.physics.fault_kernels` (``forces`` the buffer of the
-    forces the actuators get); ``observed``, ``mj``, ``plant`` and ``recording`` the
-    kernels' groups (:class:`quadsim.physics.kernels.Observed`, ...); ``warned`` = (all
-    false (N,), scratch (N,)) for the warning check of the health checks.
+    :class:`Timing`, :class:`NoiseRows`, :class:`MjStep`, :class:`Warnings`;
+    ``controller`` = (P, S, F, forces, internals) of the compiled cascade and the internals
+    to record; ``faults``: :class:`quadsim.physics.fault_kernels.FaultArrays`;
+    ``observed``, ``mj``, ``plant`` and ``recording``: the plant kernels' groups
+    (:class:`quadsim.physics.kernels.Observed`, ...).
 
     Returns ``(k, code)``: the last period run and 0 if every period ran (``k = k1 - 1``);
     else code ``1 | (act flags << 1)`` when :func:`kernels.act` flagged period ``k`` (its
     physics not run) or 2 when period ``k``'s health checks failed.
     """
-    dt, h, substeps, health_every, every = timing
-    samples, j0, stride = noise
-    step_fn, model, data = mujoco_ptrs
+    dt, h, substeps = timing.dt, timing.h, timing.substeps
     P, S, F, forces, internals, recorded = controller
-    fault_table, fault_last, fault_held, limits, fault_forces, actuators = faults
     faulted = False
-    for i in range(fault_table.shape[0]):
-        faulted = faulted or fault_table[i, 0, 0] != 0.0
-    applied = fault_forces if faulted else forces
+    for i in range(faults.table.shape[0]):
+        faulted = faulted or faults.table[i, 0, 0] != 0.0
+    applied = faults.forces if faulted else forces
     commands = kernels.Commands(forces, applied, recorded)
     measured, reference = observed.measured, observed.reference
-    no_warning, seen_warning = warned
     for k in range(k0, k1):
         kk = k - kt
-        kernels.observe(kk, j0 + (k - k0) * stride, samples, mj, plant, observed)
+        kernels.observe(
+            kk, noise.first + (k - k0) * noise.stride, noise.samples, mj, plant, observed
+        )
         t = k * dt
         if faulted:
-            fault_kernels.sense(t, measured, fault_table, fault_last)
+            fault_kernels.sense(t, measured, faults.table, faults.last)
         cascade.step(t, measured, reference, P, S, F, forces, internals)
         if faulted:
             fault_kernels.actuate(
-                t, forces, applied, mj.actuator_force, actuators, fault_table, fault_held, limits
-            )
-        r = k // every if k % every == 0 else -1
+                t, forces, applied, mj.actuator_force, faults.actuators, faults.table,
+                faults.held, faults.limits,
+            )  # fmt: skip
+        r = k // timing.every if k % timing.every == 0 else -1
         out = kernels.act(k, t, kk, r, commands, observed, mj, plant, recording)
         if out != 0:
             return k, 1 | (out << 1)
-        envelope = k % health_every == 0
+        envelope = k % timing.health_every == 0
         for j in range(substeps):
-            mj_step_at(step_fn, model, data)
+            mj_step_at(step.function, step.model, step.data)
             last = j == substeps - 1
-            seen = no_warning
+            seen = warnings.none
             if envelope and last:
-                seen_warning[0] = False
-                for w in range(warning.shape[0]):
-                    seen_warning[0] = seen_warning[0] or warning[w] != 0
-                seen = seen_warning
+                warned = False
+                for w in range(warnings.number.shape[0]):
+                    warned = warned or warnings.number[w] != 0
+                warnings.seen[0] = warned
+                seen = warnings.seen
             out = kernels.after_step(j, last, t + j * h + h, kk, envelope, seen, mj, plant)
         if out & 1:
             return k, 2

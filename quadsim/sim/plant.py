@@ -401,7 +401,8 @@ class Plant:
         noise chunk) in one compiled call (:func:`quadsim.sim.compiled_loop.run_periods`,
         whose ``(last period, code)`` it returns) for a :attr:`compiled` plant.
         ``controller``: the compiled cascade's (P, S, F, forces, internals) and the
-        internals to record; ``faults``: ``quadsim.physics.faults.FaultBank.arrays``."""
+        internals to record; ``faults``: ``quadsim.physics.faults.FaultBank.arrays``
+        (:class:`quadsim.physics.fault_kernels.FaultArrays`)."""
         t = self.load_tables(k)
         if self._bound is not t or self._alive is not alive:
             self._bind(t, alive, periods, recorder)
@@ -409,17 +410,17 @@ class Plant:
         b = self.backend
         return compiled_loop.run_periods(
             k, k + count, t.k0,
-            (self.dt, self.h, self.substeps, HEALTH_CHECK_EVERY, recorder.every),
-            (noise, j, stride),
-            (_MJ_STEP, b.model._address, b.data._address),
-            b.data.warning.number,
+            compiled_loop.Timing(self.dt, self.h, self.substeps, HEALTH_CHECK_EVERY,
+                                 recorder.every),
+            compiled_loop.NoiseRows(noise, j, stride),
+            compiled_loop.MjStep(_MJ_STEP, b.model._address, b.data._address),
+            compiled_loop.Warnings(b.data.warning.number, self._no_warning, self._warned),
             controller,
             faults,
             self._observed_group(observed),
             self._mj,
             self._arrays,
             self._recording,
-            (self._no_warning, self._warned),
         )  # fmt: skip
 
     def _bind(
