@@ -18,17 +18,17 @@ A MuJoCo *error* (not a warning) inside ``mj_step`` ends the process here instea
 raising ``mujoco.FatalError``.
 
 The cache of :func:`run_periods` lives in a folder named by a hash of this file,
-:mod:`quadsim.physics.fault_kernels`, :data:`quadsim.physics.kernels.SOURCES` and the
-controller kernel's cache folder (numba keys a cached function on its own file only).
+:data:`quadsim.physics.fault_kernels.SOURCES`, :data:`quadsim.physics.kernels.SOURCES` and
+the controller kernel's cache folder (numba keys a cached function on its own file only).
 """
 
 from __future__ import annotations
 
 import ctypes
+from collections import namedtuple
 from pathlib import Path
 
 import mujoco
-import numpy as np
 from llvmlite import ir
 from numba import types
 from numba.core import config as numba_config
@@ -39,13 +39,36 @@ from controllers.kernel.jit import CACHE_DIR as CONTROLLER_CACHE
 from controllers.kernel.jit import cached_jit, source_cache
 from quadsim.physics import fault_kernels, kernels
 
-__all__ = ["mj_step_address", "mj_step_at", "run_periods"]
+__all__ = [
+    "MjStep",
+    "NoiseRows",
+    "Timing",
+    "Warnings",
+    "mj_step_address",
+    "mj_step_at",
+    "run_periods",
+]
 
 _HERE = Path(__file__).resolve()
 
 
+Timing = namedtuple("Timing", "dt h substeps health_every every")
+"""The control period and physics step (s), physics steps per period, periods between
+envelope checks and between telemetry rows."""
+
+NoiseRows = namedtuple("NoiseRows", "samples first stride")
+"""Sensor noise samples (N, J, 15), the row of the first period and rows per period."""
+
+MjStep = namedtuple("MjStep", "function model data")
+"""The addresses of ``mj_step``, the ``MjModel`` and the ``MjData`` (:func:`mj_step_at`)."""
+
+Warnings = namedtuple("Warnings", "number none seen")
+"""The world's ``data.warning.number`` and two (N,) bool arrays for the health checks:
+all false, and the scratch that says whether a warning was raised."""
+
+
 def _cache_dir() -> Path:
-    sources = (_HERE, Path(fault_kernels.__file__).resolve(), *kernels.SOURCES)
+    sources = (_HERE, *fault_kernels.SOURCES, *kernels.SOURCES)
     return source_cache(_HERE.parent, "periods", sources, salt=CONTROLLER_CACHE.name)
 
 
@@ -92,87 +115,67 @@ def run_periods(
     k0: int,
     k1: int,
     kt: int,
-    timing: tuple,
-    noise: tuple,
-    mujoco_ptrs: tuple,
-    warning: np.ndarray,
+    timing: Timing,
+    noise: NoiseRows,
+    step: MjStep,
+    warnings: Warnings,
     controller: tuple,
-    faults: tuple,
-    observed: tuple,
-    physics: tuple,
-    plant: tuple,
-    record: tuple,
+    faults: fault_kernels.FaultArrays,
+    observed: kernels.Observed,
+    mj: kernels.MjViews,
+    plant: kernels.PlantArrays,
+    recording: kernels.Recording,
 ) -> tuple[int, int]:
     """Control periods ``k0 .. k1 - 1`` (table chunk starting at period ``kt``).
 
-    ``timing`` = (dt, h, physics steps per period, periods between envelope checks,
-    telemetry ``every``); ``noise`` = (samples (N, J, 15), first row, rows per period);
-    ``mujoco_ptrs`` = (``mj_step``, ``MjModel``, ``MjData`` addresses); ``warning`` the
-    world's ``data.warning.number``; ``controller`` = (P, S, F, forces, internals) of the
-    compiled cascade and the internals to record; ``faults`` = (table, last, held, limits,
-    forces, actuators) of :mod:`quadsim.physics.fault_kernels` (``forces`` the buffer of the
-    forces the actuators get); ``observed`` = (truth, measured,
-    reference); ``physics`` = (qpos, qvel, ctrl, qfrc_applied, xfrc_applied, M,
-    actuator_force, qfrc_constraint); ``plant`` = (tables, reference table, index, params,
-    state, flags, alive, periods, surfaces, site_pos, no warning (N,), warned (N,)); ``record``
-    = the recorder's (floats, times, airborne, internals).
+    :class:`Timing`, :class:`NoiseRows`, :class:`MjStep`, :class:`Warnings`;
+    ``controller`` = (P, S, F, forces, internals) of the compiled cascade and the internals
+    to record; ``faults``: :class:`quadsim.physics.fault_kernels.FaultArrays`;
+    ``observed``, ``mj``, ``plant`` and ``recording``: the plant kernels' groups
+    (:class:`quadsim.physics.kernels.Observed`, ...).
 
     Returns ``(k, code)``: the last period run and 0 if every period ran (``k = k1 - 1``);
     else code ``1 | (act flags << 1)`` when :func:`kernels.act` flagged period ``k`` (its
     physics not run) or 2 when period ``k``'s health checks failed.
     """
-    dt, h, substeps, health_every, every = timing
-    samples, j0, stride = noise
-    step_fn, model, data = mujoco_ptrs
+    dt, h, substeps = timing.dt, timing.h, timing.substeps
     P, S, F, forces, internals, recorded = controller
-    fault_table, fault_last, fault_held, limits, fault_forces, actuators = faults
     faulted = False
-    for i in range(fault_table.shape[0]):
-        faulted = faulted or fault_table[i, 0, 0] != 0.0
-    applied = fault_forces if faulted else forces
-    truth, measured, reference = observed
-    qpos, qvel, ctrl, qfrc_applied, xfrc_applied, mass, actuator_force, constraint = physics
-    table, ref_table, index, params, state, flags, alive, periods, surfaces, site_pos = plant[:10]
-    no_warning, warned = plant[10], plant[11]
-    rows, times, airborne, rows_internals = record
+    for i in range(faults.table.shape[0]):
+        faulted = faulted or faults.table[i, 0, 0] != 0.0
+    applied = faults.forces if faulted else forces
+    commands = kernels.Commands(forces, applied, recorded)
+    measured, reference = observed.measured, observed.reference
     for k in range(k0, k1):
         kk = k - kt
         kernels.observe(
-            kk, j0 + (k - k0) * stride, qpos, qvel, index, params, samples, truth, measured,
-            ref_table, reference,
-        )  # fmt: skip
+            kk, noise.first + (k - k0) * noise.stride, noise.samples, mj, plant, observed
+        )
         t = k * dt
         if faulted:
-            fault_kernels.sense(t, measured, fault_table, fault_last)
+            fault_kernels.sense(t, measured, faults.table, faults.last)
         cascade.step(t, measured, reference, P, S, F, forces, internals)
         if faulted:
             fault_kernels.actuate(
-                t, forces, applied, actuator_force, actuators, fault_table, fault_held, limits
-            )
-        r = k // every if k % every == 0 else -1
-        out = kernels.act(
-            k, t, kk, r, forces, applied, recorded, truth, measured, reference, qpos, qvel,
-            ctrl, qfrc_applied, xfrc_applied, mass, actuator_force, table, index, params,
-            state, flags, alive, periods, surfaces, site_pos, rows, times, airborne,
-            rows_internals,
-        )  # fmt: skip
+                t, forces, applied, mj.actuator_force, faults.actuators, faults.table,
+                faults.held, faults.limits,
+            )  # fmt: skip
+        r = k // timing.every if k % timing.every == 0 else -1
+        out = kernels.act(k, t, kk, r, commands, observed, mj, plant, recording)
         if out != 0:
             return k, 1 | (out << 1)
-        envelope = k % health_every == 0
+        envelope = k % timing.health_every == 0
         for j in range(substeps):
-            mj_step_at(step_fn, model, data)
+            mj_step_at(step.function, step.model, step.data)
             last = j == substeps - 1
-            seen = no_warning
+            seen = warnings.none
             if envelope and last:
-                warned[0] = False
-                for w in range(warning.shape[0]):
-                    warned[0] = warned[0] or warning[w] != 0
-                seen = warned
-            out = kernels.after_step(
-                j, last, t + j * h + h, kk, envelope, qpos, qvel, qfrc_applied, xfrc_applied,
-                mass, constraint, actuator_force, table, index, params, state, flags, alive,
-                seen, surfaces, site_pos,
-            )  # fmt: skip
+                warned = False
+                for w in range(warnings.number.shape[0]):
+                    warned = warned or warnings.number[w] != 0
+                warnings.seen[0] = warned
+                seen = warnings.seen
+            out = kernels.after_step(j, last, t + j * h + h, kk, envelope, seen, mj, plant)
         if out & 1:
             return k, 2
     return k1 - 1, 0
