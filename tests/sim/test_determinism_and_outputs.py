@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib.metadata
 import json
 from pathlib import Path
 
@@ -60,7 +61,7 @@ def test_cli_run_writes_telemetry_and_metadata(tmp_path: Path, capsys) -> None:
     assert "status     ok" in out and str(tmp_path) in out
     meta = json.loads((tmp_path / "run.json").read_text())
     assert meta["summary"]["status"] == "ok" and meta["seed"] == 0
-    assert meta["versions"]["mujoco"] == "4.0.1"
+    assert meta["versions"]["mujoco"] == importlib.metadata.version("mujoco")
     assert meta["document"]["name"] == "tilted_deck"
     tel = Telemetry.load(tmp_path / "telemetry.npz")
     assert tel.rows == 2000 and tel["time"][-1] == pytest.approx(1.999)
