@@ -1,17 +1,16 @@
-"""Micro-benchmark: the compiled control kernel against the scalar reference cascade.
+"""Micro-benchmark: the compiled control kernel, per vehicle and over N worlds.
 
 ``python -m bench.batched_controller [--controller NAME] [--parameters SET] [--steps K]
 [--sizes 1,256] [--cold]`` measures, in one run (no MuJoCo involved):
 
 * the kernel's load time in a fresh process (warm cache), and with ``--cold`` its compile
   time in a fresh process with an empty cache;
-* the scalar reference :class:`controllers.cascade.QuadrotorCascade` (``update`` +
-  ``internals``), microseconds per world-step;
 * the per-vehicle :class:`controllers.kernel.CompiledController` (``update`` +
   ``internals``, what ``controllers.registry.build_controller`` returns);
 * :meth:`controllers.kernel.CompiledCascade.step` on packed arrays (the simulator's fast
   path) for N worlds hovering near their set points (measurement noise, some saturating),
-  microseconds per call and per world-step, and the speed-up over the scalar reference.
+  microseconds per call and per world-step, and the speed-up per world over the
+  per-vehicle controller.
 
 Wall-clock, best of ``--repeat``.
 """
@@ -31,7 +30,6 @@ import numpy as np
 from controllers.config import load_parameter_set
 from controllers.interface import Measurement, Reference
 from controllers.kernel import MEASUREMENT_WIDTH, REFERENCE_WIDTH, build_compiled_controller
-from controllers.reference import build_reference_controller
 from controllers.registry import build_controller
 from controllers.vehicle import VehicleParams
 
@@ -136,17 +134,14 @@ def main(argv: list[str] | None = None) -> int:
     print(f"kernel, fresh process, warm cache:  import {imported:.2f} s, load {loaded:.2f} s")
 
     one = _objects(*(a[:, 0] for a in _packed(1, args.steps)))
-    scalar = build_reference_controller(args.controller, **kwargs)
-    scalar_us = _per_vehicle_us(scalar, one, args.repeat)
     vehicle_us = _per_vehicle_us(build_controller(args.controller, **kwargs), one, args.repeat)
-    print(f"scalar reference QuadrotorCascade.update+internals: {scalar_us:8.2f} us")
-    print(f"CompiledController.update+internals (N = 1):        {vehicle_us:8.2f} us")
-    print(f"{'N':>6} {'us/step':>10} {'us/world-step':>14} {'vs scalar':>10}")
+    print(f"CompiledController.update+internals (N = 1): {vehicle_us:8.2f} us")
+    print(f"{'N':>6} {'us/step':>10} {'us/world-step':>14} {'vs vehicle':>10}")
     for n in (int(s) for s in args.sizes.split(",")):
         batch = build_compiled_controller(args.controller, n_worlds=n, **kwargs)
         step_us = _step_us(batch, *_packed(n, args.steps), args.repeat)
         per_world = step_us / n
-        print(f"{n:>6} {step_us:>10.2f} {per_world:>14.3f} {scalar_us / per_world:>9.1f}x")
+        print(f"{n:>6} {step_us:>10.2f} {per_world:>14.3f} {vehicle_us / per_world:>9.1f}x")
     return 0
 
 

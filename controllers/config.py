@@ -22,7 +22,7 @@ network settings, PID gains, output limits and the attitude-target limits. Layou
 
 ``takeoff.foot`` is not a key: the feet are the vehicle model's, which a simulator fills in
 (``quadsim.sim.controller_factory`` reads them from the MJCF); a set built here carries
-:class:`controllers.takeoff.TakeoffConfig`'s default, the shipped model's feet.
+:class:`controllers.settings.TakeoffConfig`'s default, the shipped model's feet.
 
 The output limits of ``limits.output`` are written into both the LADRC and the PID gains
 of their channel. Every key is required and unknown keys are refused by the strict
@@ -122,7 +122,8 @@ class OutputLimits:
 
 @dataclass(frozen=True)
 class Limits:
-    """Limits of the cascade outside the channels (``controllers.targets``)."""
+    """Limits of the cascade outside the channels (attitude targets,
+    ``controllers.kernel.blocks``)."""
 
     max_tilt: float = field(metadata=meta("rad", gt=0.0, lt=0.5 * math.pi))
     """Largest tilt of the thrust from vertical the targets may ask for, rad."""
@@ -156,7 +157,7 @@ class ParameterSet:
     network: AttitudeSet[RbfConfig]
     """RBF-ADRC robust network per attitude channel."""
     takeoff: TakeoffConfig
-    """Ground phase for take-off from a deck (``controllers.takeoff``)."""
+    """Ground phase for take-off from a deck (``controllers.kernel.cascade``)."""
 
 
 def parameter_set_from_mapping(data: Mapping[str, Any], *, source: str = "") -> ParameterSet:

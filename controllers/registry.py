@@ -13,8 +13,7 @@ pid         cascaded PID on all six channels (baseline, not in the paper)
 Every configuration is the same cascade (``controllers.spec.cascade_spec`` says which
 channel gets what) run by the compiled kernel (``controllers.kernel``); the position
 channels run every ``parameter_set.position_decimation`` samples. For N worlds at once use
-``controllers.kernel.build_compiled_controller``; the scalar reference objects the kernel is
-tested against come from ``controllers.reference.build_reference_controller``.
+``controllers.kernel.build_compiled_controller``.
 """
 
 from __future__ import annotations
@@ -63,10 +62,10 @@ def build_controller(
         Per-rotor thrust limits, N (infinite: ideal actuator).
     on_ground:
         The vehicle starts resting on a deck: begin in the take-off ground phase
-        (``controllers.takeoff``).
+        (``controllers.kernel.cascade``).
     landing, landing_offset:
         The landing on the deck and the reference's offset from the deck centre
-        (``controllers.landing``); None: no landing.
+        (``controllers.kernel.landing``); None: no landing.
     rng:
         The run's controller random stream. If given, each RBF network's initial-weight
         seed is drawn from it (roll, pitch, yaw in that order) instead of the parameter

@@ -5,12 +5,8 @@ Fig. 2, for one vehicle: the nominal model, the six SISO channels (x, y, z, roll
 yaw; each an ADRC channel with optional AP-ADRC adaptation and RBF network, or a PID
 channel), the attitude-target limits (Eqs. 10-12), the rotor limits, the position-loop
 decimation and the take-off ground phase. It is plain data with one meaning, built in one
-place (:func:`cascade_spec`, from a registry name and a parameter set), and turned into
-
-* the compiled kernel's parameter arrays (``controllers.kernel``, production), or
-* the slow, readable scalar objects (``controllers.reference``, the test reference),
-
-so the two implementations cannot disagree about which channel gets what.
+place (:func:`cascade_spec`, from a registry name and a parameter set), and packed into
+the compiled kernel's parameter arrays (``controllers.kernel.pack``).
 """
 
 from __future__ import annotations
@@ -90,7 +86,7 @@ class ChannelSpec:
 
     @property
     def internal_names(self) -> tuple[str, ...]:
-        """Signal names of the channel, as its scalar reference object gives them."""
+        """Signal names of the channel (its internals, ``controllers.kernel.layout``)."""
         if self.is_pid:
             return ("error", "integral", "derivative", "u")
         base = ("v1", "v2", "z1", "z2", "z3", "kp", "kd", "u", "u_applied")
@@ -99,8 +95,8 @@ class ChannelSpec:
 
 @dataclass(frozen=True)
 class CascadeSpec:
-    """One vehicle's cascade (module docstring); see ``controllers.cascade.QuadrotorCascade``
-    for the meaning of every field."""
+    """One vehicle's cascade (module docstring); ``controllers.kernel.cascade`` says what
+    every field does."""
 
     params: VehicleParams
     """Nominal vehicle model the controller believes in."""
@@ -139,7 +135,8 @@ class CascadeSpec:
 
     @property
     def internal_names(self) -> tuple[str, ...]:
-        """``QuadrotorCascade.internal_names`` of this cascade."""
+        """The internals of this cascade: ``channel.signal`` per channel, then the
+        cascade's own signals."""
         names = [
             f"{name}.{signal}"
             for name, channel in zip(CHANNEL_NAMES, self.channels, strict=True)
@@ -175,7 +172,7 @@ def cascade_spec(
     random stream: each RBF network's initial-weight seed is drawn from it (roll, pitch,
     yaw in that order) instead of the parameter set's ``seed``; a ``weights_file`` still
     takes precedence. Other controllers draw nothing from it. ``landing`` and
-    ``landing_offset``: the landing on the deck (``controllers.landing``), None: none.
+    ``landing_offset``: the landing on the deck (``controllers.kernel.landing``), None: none.
 
     Raises
     ------

@@ -1,9 +1,10 @@
 """Vehicle description shared by the simulator and the controllers: Table 1 and rotor geometry.
 
 This module is the single place where rotor numbering, rotor positions and spin directions
-are defined. The MJCF builder (``quadsim.physics.world``) and the mixer (``controllers.mixer``) both
-read them from here, so the simulated airframe and the controller's model cannot disagree
-by construction; tests check the compiled MuJoCo model against these functions.
+are defined. The MJCF builder (``quadsim.physics.world``) and the mixer
+(``controllers.kernel.mixer``) both read them from here, so the simulated airframe and the
+controller's model cannot disagree by construction; tests check the compiled MuJoCo model
+against these functions.
 
 Frames (SI units, radians):
 

@@ -24,7 +24,7 @@ CHANNEL_UNITS: dict[str, str] = {
 """Unit of each channel's output and reference."""
 
 SIGNAL_UNITS: dict[str, str] = {
-    # ADRC channel (controllers.channel.AdrcChannel)
+    # ADRC channel (controllers.kernel.channels)
     "v1": "U",  # tracking-differentiator reference
     "v2": "U/s",  # its rate
     "z1": "U",  # observer: output estimate
@@ -36,7 +36,7 @@ SIGNAL_UNITS: dict[str, str] = {
     "u_applied": "U/s^2",  # control fed to the observer after the rotor limits
     "u_robust": "U/s^2",  # RBF network output, added to u
     "w_norm": "U/s^2",  # norm of the network's output weights (units of its output)
-    # PID channel (controllers.pid): e, I and kd D are summed into u
+    # PID channel (controllers.kernel.channels): e, I and kd D are summed into u
     "error": "U",
     "integral": "U/s^2",
     "derivative": "U/s^2",

@@ -1,7 +1,7 @@
 # Landing on a heaving, rolling, pitching and jittering offshore deck (docs/landing.md): the
 # other half of offshore_deck. The vehicle hovers 3 m above the deck, off its centre, in a
 # Dryden-turbulent sea breeze with a 1 - cos gust during the approach, then lands
-# (controllers.landing): APPROACH to the point `landing.approach_height` above the resting
+# (controllers.kernel.landing): APPROACH to the point `landing.approach_height` above the resting
 # height over the deck centre, station keeping relative to the deck, DESCENT when the
 # touchdown rule says the deck will be quiet, TOUCHDOWN (contact detected), LANDED.
 name: deck_landing
@@ -61,7 +61,7 @@ reference:
   z: [{type: constant, value: 3.0}]
   yaw: [{type: constant, value_deg: 0.0}]
 
-landing:                  # controllers.landing.LandingConfig (docs/landing.md)
+landing:                  # controllers.settings.LandingConfig (docs/landing.md)
   start: 1.0              # s: begin the approach
   approach_height: 0.4    # m: station keeping with the feet 0.4 m above the deck
   approach_time: 3.0      # s: minimum-jerk approach from the hover point

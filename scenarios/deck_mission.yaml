@@ -1,6 +1,6 @@
 # Take-off, hover and landing in one run on the offshore deck (docs/landing.md): rests on the
-# deck, climbs 2 m (controllers.takeoff), hovers, lands back on the heaving deck
-# (controllers.landing). The reference follows the measured deck heave throughout.
+# deck, climbs 2 m (controllers.kernel.cascade), hovers, lands back on the heaving deck
+# (controllers.kernel.landing). The reference follows the measured deck heave throughout.
 name: deck_mission
 description: >
   Take-off from a heaving, rolling, pitching offshore deck, a hover 2 m above it in

@@ -13,8 +13,8 @@ and the PID baseline, written with ``numba.njit(cache=True)``:
 * ``compiled`` -- :class:`CompiledCascade` (N worlds), :class:`CompiledController` (one
   vehicle) and :func:`build_compiled_controller`.
 
-The scalar objects of ``controllers.reference`` are the slow, readable reference this
-kernel is tested against.
+Each law lives here once: ``tests/controllers`` checks these functions against analytic
+expectations and second implementations, ``tests/golden`` the trajectories they fly.
 
 Imports: numpy, numba and the configuration modules of ``controllers`` (parameter sets,
 specs, take-off and landing settings); nothing of ``quadsim`` or MuJoCo.

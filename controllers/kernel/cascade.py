@@ -1,15 +1,61 @@
 """The quadrotor cascade of Qiao et al. 2022, Fig. 2, compiled over a world axis.
 
-:func:`step` advances every world one attitude sample, as
-``controllers.cascade.QuadrotorCascade.update`` does for one: the take-off ground phase
-(IDLE / SPOOLED / FLYING, ``controllers.takeoff``; in pivot mode PIVOT and the aborts,
-``controllers.kernel.pivot``), the landing (APPROACH / DESCENT on the landing reference,
-``controllers.kernel.landing``; TOUCHDOWN / LANDED, :func:`_settle`), the yaw unwrap, the
-position loops every ``position_decimation`` samples with the two-stage take-over offset,
-the attitude targets (Eqs. 10-12), the attitude loops, the torques of Eq. 9, the priority
-mixer and the achieved-wrench feedback to the observers. :func:`reset` is
-``QuadrotorCascade.reset``. Both finish by writing every world's internals (the columns
-``F[w]`` name) into the internals buffer.
+:func:`step` advances every world one attitude sample; :func:`reset` initialises them.
+Both finish by writing every world's internals (the columns ``F[w]`` name) into the
+internals buffer. One sample of a flying world:
+
+1. **Position loops** (every ``position_decimation`` samples): channels x, y, z track the
+   reference position and return world-frame virtual accelerations u (``y'' = f + b0
+   u``); ``Hx = u_x``, ``Hy = u_y``, ``Hz = u_z + g``.
+2. **Attitude targets** (Eqs. 10-12, ``controllers.kernel.blocks``): roll and pitch
+   targets and the collective H1 from H and the measured yaw; thrust ``F = m H1``.
+3. **Attitude loops**: channels roll, pitch, yaw track the targets from the measured
+   Euler angles and return angular accelerations.
+4. **Torques** ``tau = diag(p1, p2, p3) u``: Eq. 9 with Euler-angle accelerations taken as
+   body angular accelerations (exact at level); the neglected terms (gyroscopic
+   products, the rate map away from level) are left to the observers as disturbance.
+5. **Mixer** (``controllers.kernel.mixer``) to rotor forces, with its priority order.
+
+**Feeding back what was applied.** The observers must see the control actually applied.
+From the achieved wrench ``A @ forces``: roll, pitch, yaw get ``tau_achieved / p_i``
+(exact); z gets the vertical acceleration the achieved thrust gives at the measured
+attitude, ``F cos(phi) cos(theta) / m - g``; x, y the horizontal acceleration along the
+measured body z axis, ``F (R e3)_{x,y} / m`` (Eq. 4). Fed the demand instead, the attitude
+loop's lag would look like a disturbance that depends on u itself: z3 would cancel part
+of the command and a saturated loop would limit-cycle.
+
+**Yaw wrap.** A continuous (unwrapped) copy of the measured yaw is kept, so a
+measurement jumping from +pi to -pi is no step for the yaw observer, and the yaw channel
+tracks ``psi_u + wrap(psi_d - psi_u)``: the error is in (-pi, pi], the short way round.
+
+**Take-off ground phase** (not in the paper, whose motivating case is a take-off "not on a
+horizontal plane", section 1). A vehicle on a tilted deck that ran the full cascade at once
+would command hover thrust along the deck's tilted axis and slide downhill, try to level
+while its feet are on the deck and rock, and its observers would learn the contact forces
+as disturbance. The rule is an autopilot's land detector with spool-up on a rising
+altitude set-point:
+
+``IDLE``
+    On the deck, rotors at their minimum, every channel re-initialised on the measurement
+    each sample (no observer or integrator accumulates contact forces). Left when the
+    altitude reference is more than ``spool_threshold`` above the vehicle.
+``SPOOLED``
+    The altitude loop runs from a clean start. The attitude references start at the
+    attitude measured at spool-up (the deck's: the thrust is normal to the deck and the
+    feet leave it together) and blend linearly into the position loop's targets over
+    the climb, fraction ``h / clearance`` at ``h`` above the spool-up height; ``clearance``
+    is chosen so the uphill feet stay above the deck plane while levelling
+    (``tests/controllers/test_takeoff_clearance.py``). The horizontal loops stay
+    re-initialised on the measured drift. Left ``clearance`` above the spool-up height.
+``FLYING``
+    The full cascade, latched. The horizontal drift at take-over (position and velocity
+    off the reference) becomes an x/y reference offset that returns to zero in two stages
+    (``controllers.kernel.blocks.takeover_offset``), so the loops do not saturate the tilt
+    to recover it at once.
+
+With ``takeoff.mode: pivot`` spool-up enters ``PIVOT`` instead (``controllers.kernel.pivot``,
+docs/slope_takeoff.md); a landing follows ``FLYING`` (``controllers.kernel.landing``; the
+settle of ``TOUCHDOWN`` / ``LANDED`` is :func:`_settle`).
 """
 
 from __future__ import annotations
@@ -53,7 +99,7 @@ _IDLE, _PIVOT_LAW, _FLIGHT_LAW = 0, 1, 2
 
 @kernel_jit_internal
 def _reset_world(p, s, nets: tuple, m: np.ndarray, r: np.ndarray) -> None:
-    """``QuadrotorCascade._reset``: every channel from the measurement ``m``, roll/pitch
+    """Every channel from the measurement ``m``, roll/pitch
     references level, the yaw reference the short way round; the slip monitor's filtered
     pose is kept (:func:`reset` clears it)."""
     for i in range(3):
@@ -80,7 +126,7 @@ def _reset_world(p, s, nets: tuple, m: np.ndarray, r: np.ndarray) -> None:
 
 @kernel_inline
 def _spool(p, s, nets: tuple, m: np.ndarray, r: np.ndarray) -> int:
-    """The IDLE sample (``QuadrotorCascade._ground_phase``): channels re-initialised, the
+    """The IDLE sample: channels re-initialised, the
     pose filtered in pivot mode; at spool-up ``SPOOLED`` or, in pivot mode, the pivot
     begins. Returns :data:`_IDLE` (rotors idle), :data:`_PIVOT_LAW` or :data:`_FLIGHT_LAW`."""
     pivot = p.pivot != 0
@@ -103,7 +149,7 @@ def _spool(p, s, nets: tuple, m: np.ndarray, r: np.ndarray) -> int:
 
 @kernel_jit_internal
 def _ground_phase(p, s, nets: tuple, m: np.ndarray, r: np.ndarray) -> int:
-    """Advance the take-off state machine (``QuadrotorCascade._ground_phase``); returns
+    """Advance the take-off state machine (module docstring); returns
     what flies this sample: :data:`_IDLE`, :data:`_PIVOT_LAW` (``PIVOT`` or the set-down
     after an abort) or :data:`_FLIGHT_LAW` (``SPOOLED``, ``FLYING``)."""
     phase = s.phase
@@ -181,7 +227,7 @@ def _settle(
     forces: np.ndarray,
     wrench: np.ndarray,
 ) -> None:
-    """One ``TOUCHDOWN`` / ``LANDED`` sample (``QuadrotorCascade._settle``): channels
+    """One ``TOUCHDOWN`` / ``LANDED`` sample: channels
     re-initialised, no torque, the collective ramped to zero, then rotors idle."""
     phase = s.phase
     _reset_world(p, s, nets, m, r)
@@ -215,7 +261,7 @@ def _landing_phase(
     wrench: np.ndarray,
     land_ref: np.ndarray,
 ) -> int:
-    """``QuadrotorCascade._landing_phase``: 0 not landing, 1 fly on ``land_ref``, 2 the
+    """The landing's part of a sample: 0 not landing, 1 fly on ``land_ref``, 2 the
     settle wrote ``forces``."""
     if p.lands == 0:
         return 0
@@ -249,7 +295,7 @@ def _step_world(
     wrench: np.ndarray,
     land_ref: np.ndarray,
 ) -> None:
-    """``QuadrotorCascade.update`` of one world at time ``t``: rotor forces (4,) N into
+    """One sample of one world at time ``t`` (module docstring): rotor forces (4,) N into
     ``forces`` (``wrench``: (4,), ``land_ref``: (``REFERENCE_WIDTH``,) scratch)."""
     landing = _landing_phase(t, p, s, nets, m, r, forces, wrench, land_ref)
     if landing == 2:
@@ -298,7 +344,7 @@ def _step_world(
     wrench[3] = p3 * channel_update(p, s, nets, 5, yaw_ref, yaw, r[R_YAW_RATE], r[R_YAW_ACCEL])
     mix(p, wrench, forces)
 
-    # Achieved wrench back to the observers (controllers.cascade module docstring).
+    # Achieved wrench back to the observers (module docstring).
     allocate(p, forces, wrench)
     channel_apply(s, 3, wrench[1] / p1)
     channel_apply(s, 4, wrench[2] / p2)

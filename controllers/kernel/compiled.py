@@ -131,8 +131,7 @@ class CompiledCascade:
     """N quadrotor cascades (Qiao et al. 2022, Fig. 2) advanced by the compiled kernel.
 
     Implements ``controllers.batch_interface.BatchController``. World ``i`` is the cascade
-    ``specs[i]`` describes and equals its scalar reference
-    (``controllers.reference.reference_cascade(specs[i], dt)``) to round-off; worlds may
+    ``specs[i]`` describes, independent of the other worlds; worlds may
     differ in every setting (controller kind, gains, limits, on-deck start, network
     seeds) except ``dt`` and the network size.
 
@@ -147,7 +146,7 @@ class CompiledCascade:
     ----------
     internal_names:
         Columns of :meth:`internals`: with one configuration, exactly its
-        ``QuadrotorCascade.internal_names``; a batch mixing configurations has the union
+        ``CascadeSpec.internal_names``; a batch mixing configurations has the union
         (channel by channel, in order of first appearance), NaN where a world lacks a signal.
     """
 
@@ -205,7 +204,7 @@ class CompiledCascade:
         return self._internals_view
 
     def world_internal_names(self, i: int) -> tuple[str, ...]:
-        """World ``i``'s own internals (its ``QuadrotorCascade.internal_names``)."""
+        """World ``i``'s own internals (its ``CascadeSpec.internal_names``)."""
         return self.specs[i].internal_names
 
     # ---- BatchController ----

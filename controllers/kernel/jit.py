@@ -3,8 +3,8 @@
 :func:`kernel_jit` is the decorator of every compiled function of this package that Python
 calls, :func:`kernel_jit_internal` of those only compiled code calls (``error_model="numpy"``:
 a float division by zero gives inf/nan as in numpy instead of raising, so a world whose
-measurements went non-finite cannot stop the batch; no ``fastmath``: IEEE arithmetic, as
-the scalar reference). :func:`cached_jit` is both for any cache folder (the compiled
+measurements went non-finite cannot stop the batch; no ``fastmath``: IEEE arithmetic, not
+reordered by the compiler). :func:`cached_jit` is both for any cache folder (the compiled
 loop uses it), and :class:`JitFamily` the three decorators of one (the physics and the
 fault kernels use it).
 

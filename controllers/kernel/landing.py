@@ -1,9 +1,38 @@
-"""The landing on a moving deck (``controllers.landing``), compiled.
+"""The landing on a moving deck, compiled: the phases after ``FLYING`` (docs/landing.md).
 
-The pure functions are their scalar references of the same name, operation for operation;
-:func:`landing_reference` is ``QuadrotorCascade._landing_phase`` for ``APPROACH`` and
-``DESCENT``. The settle (``TOUCHDOWN``, ``LANDED``) re-initialises the channels and lives
-in ``controllers.kernel.cascade``.
+The paper (Qiao et al. 2022) takes the vehicle off a moving deck but has no landing. Ours,
+as a ship-deck autopilot's, after ``FLYING`` and ``t >= start``:
+
+What the controller knows of the deck
+    Only what the reference carries. With ``reference.relative_to: deck_tracked`` the
+    reference origin is the deck's top-surface centre as a motion reference unit reports
+    it, so ``reference = deck + offset``; ``offset`` (the mission plan, constant from
+    ``start`` on) is a parameter. The controller knows ``deck = reference - offset`` and
+    the deck's vertical rate and acceleration (the reference's, first-order filtered over
+    ``deck_filter``), not the deck's attitude.
+``APPROACH``
+    A minimum-jerk blend over ``approach_time``, in deck coordinates (it heaves with the
+    deck), from the flight reference to ``approach_height`` above the resting height over
+    the deck centre, then a hold of at least ``hold_time``.
+``DESCENT``
+    Started by the touchdown rule (:func:`descent_ready`): the deck's vertical velocity,
+    predicted linearly from its filtered rate and acceleration for the moment of
+    touchdown (:func:`touchdown_lead` ahead), is within ``quiet_rate``, so touchdown falls
+    near a heave crest or trough; after ``wait_max`` the descent starts anyway. The height
+    above the deck falls at ``descent_speed`` (the speed ramped over ``descent_ramp``,
+    :func:`descent_profile`) to ``push_depth`` below the resting height, so the vehicle
+    presses onto the deck.
+``TOUCHDOWN``
+    Contact detected from what the controller measures (:func:`in_contact`): the height
+    above the tracked deck within ``contact_band`` of the resting height, the altitude more
+    than ``contact_error`` above its descending reference, and the vertical velocity
+    relative to the deck above ``-contact_rate`` (the deck stopped the descent). Every
+    channel is then re-initialised on the measurement each sample, no torque is asked (the
+    feet follow the deck's attitude), and the collective drops to ``settle_start`` of the
+    last flight demand and falls linearly to zero over ``settle_time``
+    (``controllers.kernel.cascade``).
+``LANDED``
+    Rotors at idle, channels held at the measurement; latched.
 """
 
 from __future__ import annotations
@@ -34,15 +63,17 @@ __all__ = [
 
 @kernel_inline
 def approach_blend(elapsed: float, duration: float) -> tuple:
-    """Minimum-jerk blend fraction and its time derivatives
-    (``controllers.landing.approach_blend``)."""
+    """Minimum-jerk blend fraction and its first two time derivatives (1/s, 1/s^2)
+    ``elapsed`` s into the approach of ``duration`` s (1, 0, 0 after it)."""
     s, ds, dds = min_jerk(elapsed / duration)
     return s, ds / duration, dds / (duration * duration)
 
 
 @kernel_inline
 def descent_profile(elapsed: float, top: float, bottom: float, speed: float, ramp: float) -> tuple:
-    """Height above the deck, rate, acceleration (``controllers.landing.descent_profile``)."""
+    """Height above the deck (m), rate and acceleration ``elapsed`` s into the descent
+    from ``top``: the speed ramped to ``speed`` over ``ramp`` (minimum jerk), then held,
+    down to ``bottom``."""
     if elapsed < ramp:
         u = elapsed / ramp
         s, ds, _ = min_jerk(u)
@@ -58,13 +89,15 @@ def descent_profile(elapsed: float, top: float, bottom: float, speed: float, ram
 
 @kernel_inline
 def touchdown_lead(approach_height: float, speed: float, ramp: float) -> float:
-    """s from the descent's start to the resting height (``controllers.landing``)."""
+    """s from the descent's start to ``approach_height`` below it (the resting height):
+    ``approach_height / speed + ramp / 2``."""
     return approach_height / speed + 0.5 * ramp
 
 
 @kernel_inline
 def descent_ready(deck_rate: float, deck_accel: float, lead: float, quiet_rate: float) -> bool:
-    """The touchdown rule (``controllers.landing.descent_ready``)."""
+    """The touchdown rule: the deck's vertical velocity predicted ``lead`` s ahead,
+    ``deck_rate + deck_accel lead``, within ``quiet_rate``."""
     return abs(deck_rate + deck_accel * lead) <= quiet_rate
 
 
@@ -77,7 +110,7 @@ def in_contact(
     contact_error: float,
     contact_rate: float,
 ) -> bool:
-    """Touchdown detected (``controllers.landing.in_contact``)."""
+    """Touchdown detected (module docstring, ``TOUCHDOWN``)."""
     return (
         height <= contact_band and altitude_error > contact_error and relative_rate > -contact_rate
     )
@@ -87,7 +120,7 @@ def in_contact(
 def landing_reference(t: float, p, s, m: np.ndarray, r: np.ndarray, out: np.ndarray) -> None:
     """One ``APPROACH`` / ``DESCENT`` sample: the deck filter, the touchdown rule, the
     landing reference (``REFERENCE_WIDTH``,) into ``out`` and the contact check, which sets
-    ``TOUCHDOWN`` (``QuadrotorCascade._landing_phase``)."""
+    ``TOUCHDOWN``."""
     land = p.landing
     gain = p.deck_gain
     s.deck_rate += gain * (r[R_VELOCITY + 2] - s.deck_rate)

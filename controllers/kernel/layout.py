@@ -112,7 +112,7 @@ CHANNEL_PARAMS = _record(
         ("adaptation", _record(config_fields(AdaptiveGainConfig))),
         ("network", _record(config_fields(RbfConfig))),
         # derived (controllers.kernel.pack)
-        ("l1", _F8),  # LESO gains (controllers.leso.observer_gains)
+        ("l1", _F8),  # LESO gains (controllers.settings.observer_gains)
         ("l2", _F8),
         ("l3", _F8),
         ("half_t2", _F8),  # dt^2 / 2
@@ -125,7 +125,7 @@ CHANNEL_PARAMS = _record(
         ("net_rate", _F8),  # RBF: learning_rate dt sign(b0)
         ("net_decay", _F8),  # 1 - learning_rate dt leakage
         ("net_inv_scale", _F8, (3,)),  # 1 / input_scale
-        ("pid_pole", _F8),  # PID derivative-filter pole (controllers.pid.derivative_pole)
+        ("pid_pole", _F8),  # PID derivative-filter pole (controllers.settings.derivative_pole)
         # switches
         ("is_pid", _SWITCH),  # a PID channel (else ADRC)
         ("td", _SWITCH),  # the tracking differentiator on the reference

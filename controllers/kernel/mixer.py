@@ -1,11 +1,36 @@
-"""The priority mixer, compiled: a body wrench to four rotor thrusts within their limits.
+"""The priority mixer, compiled: a body wrench [F, tau_x, tau_y, tau_z] to four rotor
+thrusts within their limits, and back.
 
-``controllers.mixer.Mixer`` (inverse of Qiao et al. 2022, Eq. 7) with its saturation
-priority: collective thrust first, then roll/pitch torque scaled by one factor alpha,
-then yaw torque by beta, the lexicographic maximum of (alpha, beta) found at the vertices
-of the feasible polygon exactly as the reference enumerates them; and its attitude-priority
-("airmode") form for the take-off pivot, torque first and the collective last under a cap
-(``Mixer.mix_airmode``), whose polygon is the collective eliminated pairwise.
+The allocation matrix ``A`` (``controllers.vehicle.allocation_matrix``) maps rotor thrusts
+to the wrench, ``w = A T`` (Qiao et al. 2022, Eq. 7, before division by m, p1, p2, p3);
+the mixer is its inverse, invertible for both layouts since the rotors are not collinear
+and ``ro > 0``. With unbounded thrust ("ideal actuator") it is exactly ``T = A^-1 w``.
+With limits [thrust_min, thrust_max] a demand ``A^-1 w`` cannot meet is met in this order
+(:func:`mix`):
+
+1. the collective F, clipped to [4 thrust_min, 4 thrust_max] (the only way it is ever
+   lost), then kept exactly;
+2. the roll and pitch torque, scaled by one factor alpha in [0, 1] (direction kept), as
+   large as any yaw torque between zero and the demand allows;
+3. the yaw torque, scaled by the largest beta in [0, 1] that fits with that alpha.
+
+``T = F/4 + alpha A^-1 [0, tau_x, tau_y, 0] + beta A^-1 [0, 0, 0, tau_z]``: each part moves
+the rotors along a column of ``A^-1`` and leaves the other parts of the wrench unchanged.
+Steps 2-3 are the lexicographic maximum of (alpha, beta) over a polygon (eight rotor
+half-planes and the unit box), found exactly at its vertices, so the result is ``A^-1 w``
+whenever that is feasible; a final clip only removes round-off. Yaw comes last: its
+authority per newton is tiny (``ro`` = 0.01 m, Table 1), while losing roll/pitch costs
+position.
+
+Attitude priority ("airmode", :func:`mix_airmode`), only for the take-off pivot
+(``PIVOT``): roll/pitch torque first (alpha), then yaw (beta), then the feasible
+collective nearest the demand under a cap. A collective demand below what the torque
+needs is raised to the least that carries it (on the pivot: all the thrust on the lifting
+side); with collective-first mixing a saturated collective would leave no roll authority.
+Eliminating the collective c (rotor i needs ``(lo - v_i) / f_i <= c <= (hi - v_i) / f_i``,
+``v = alpha rp + beta yaw``, f the collective column of ``A^-1``, every entry > 0) leaves
+the pairwise constraints ``v_j / f_j - v_i / f_i <= hi / f_j - lo / f_i``: again a polygon
+in (alpha, beta), solved at its vertices by the same routine.
 """
 
 from __future__ import annotations
@@ -46,7 +71,7 @@ def _feasible_vertex(
 @kernel_jit_internal
 def lexicographic_max(g0: np.ndarray, g1: np.ndarray, h: np.ndarray, m: int) -> tuple:
     """Lexicographic maximum of (alpha, beta) in [0, 1]^2 subject to the first ``m`` of
-    ``g0 alpha + g1 beta <= h`` (``controllers.mixer._lexicographic_max``): the unit box
+    ``g0 alpha + g1 beta <= h``: the unit box
     is appended (the arrays need ``m + 4`` entries), lines with an infinite bound are
     dropped and every pairwise intersection of the rest is tried."""
     for k in range(4):  # alpha <= 1, beta <= 1, -alpha <= 0, -beta <= 0
@@ -85,7 +110,7 @@ def priority_fractions(
     base: np.ndarray, roll_pitch: np.ndarray, yaw: np.ndarray, lo: float, hi: float
 ) -> tuple:
     """Lexicographic maximum of (alpha, beta) in [0, 1]^2 with ``base + alpha roll_pitch
-    + beta yaw`` (each (4,), N) inside [lo, hi] (``controllers.mixer._priority_fractions``)."""
+    + beta yaw`` (each (4,), N) inside [lo, hi]."""
     g0 = np.empty(12)
     g1 = np.empty(12)
     h = np.empty(12)
@@ -101,7 +126,7 @@ def airmode_fractions(
 ) -> tuple:
     """Lexicographic maximum of (alpha, beta) in [0, 1]^2 for which some collective ``c <=
     cap`` keeps ``c f + alpha roll_pitch + beta yaw`` inside [lo, hi]
-    (``controllers.mixer.airmode_fractions``: the collective eliminated pairwise,
+    (the collective eliminated pairwise,
     ``v_j / f_j - v_i / f_i <= hi / f_j - lo / f_i`` for every ordered pair i != j, and
     ``-v_i / f_i <= cap - lo / f_i``)."""
     g0 = np.empty(20)
@@ -154,7 +179,7 @@ def _columns(p, wrench: np.ndarray) -> tuple:
 def mix(p, wrench: np.ndarray, forces: np.ndarray) -> None:
     """Rotor thrusts (4,) N into ``forces`` for the wrench (4,) [F, tau_x, tau_y, tau_z]
     of one world (parameters ``p``, ``controllers.kernel.layout.PARAMS``), within its thrust limits
-    (``controllers.mixer.Mixer.mix``)."""
+    (module docstring, collective first)."""
     lo, hi = p.thrust_min, p.thrust_max
     if _ideal(p, wrench, forces, lo, hi):
         return
@@ -172,7 +197,7 @@ def mix(p, wrench: np.ndarray, forces: np.ndarray) -> None:
 def mix_airmode(p, wrench: np.ndarray, collective_max: float, forces: np.ndarray):
     """Rotor thrusts (4,) N into ``forces`` with attitude priority: roll/pitch torque,
     then yaw, then the collective nearest ``wrench[0]`` under ``collective_max``
-    (``controllers.mixer.Mixer.mix_airmode``, the take-off pivot's mixer)."""
+    (module docstring; the take-off pivot's mixer)."""
     lo, hi = p.thrust_min, p.thrust_max
     cap = max(collective_max, 4.0 * lo)
     inside = _ideal(p, wrench, forces, lo, hi) and wrench[0] <= cap
@@ -194,7 +219,7 @@ def mix_airmode(p, wrench: np.ndarray, collective_max: float, forces: np.ndarray
 @kernel_inline
 def allocate(p, forces: np.ndarray, wrench: np.ndarray) -> None:
     """The wrench (4,) [F, tau_x, tau_y, tau_z] that rotor thrusts (4,) N produce, into
-    ``wrench`` (``controllers.mixer.Mixer.allocate``)."""
+    ``wrench``: ``A T``."""
     for i in range(4):
         w = 0.0
         for j in range(4):

@@ -1,9 +1,8 @@
 """Per-world settings (``controllers.spec.CascadeSpec``) into the kernel's arrays P and F.
 
 Every derived number (observer gains, dt^2 / 2, b0 dt, tan of the tilt limit, the mixer
-inverse, the network's initial weights and leakage pull ...) is computed here once, with
-the expressions the scalar reference objects use in their constructors, so the compiled
-kernel starts from the same doubles. The settings sub-records are copied by field name
+inverse, the network's initial weights and leakage pull ...) is computed here once, so
+the kernel's loops only read them. The settings sub-records are copied by field name
 (:func:`_copy`). ``P`` starts as NaN and :func:`pack` refuses to return a field left
 unset (:func:`unset_fields`); a setting a world does not use (no landing, a PID channel's
 ADRC gains) is 0.
@@ -55,7 +54,7 @@ class Packed:
 def batch_internal_names(specs: Sequence[CascadeSpec]) -> tuple[str, ...]:
     """Internals columns of a batch: per channel, the signals of every world in the order
     they first appear (so a batch of one configuration has exactly its
-    ``QuadrotorCascade.internal_names``), then the cascade's own signals."""
+    ``CascadeSpec.internal_names``), then the cascade's own signals."""
     names: dict[str, None] = {}
     for c, channel in enumerate(CHANNEL_NAMES):
         for spec in specs:

@@ -1,13 +1,13 @@
 """The slope pivot take-off (``takeoff.mode: pivot``) of one world, compiled.
 
-``QuadrotorCascade._filter_pose``, ``_begin_pivot`` and ``_pivot_update``
-(``controllers.cascade``; docs/slope_takeoff.md): on the deck the pose is low-pass
-filtered for the slip monitor; at spool-up the resting pose, the pivot feet and the ramp
-are recorded; in ``PIVOT`` the roll/pitch channels track the leashed minimum-jerk ramp to
-level under the friction-limited collective with the attitude-priority mixer, and
-:func:`controllers.kernel.takeoff.pivot_step` decides lift-off or abort; after an abort
-the same law sets the vehicle down along the ramp reversed, the cap holding the raised
-side (``setdown_fade``), then fading out.
+A vehicle on a slope pivots on its uphill feet to level before it lifts off, instead of
+leaving with its thrust tilted by the slope (docs/slope_takeoff.md). On the deck the pose
+is low-pass filtered for the slip monitor; at spool-up the resting pose, the pivot feet
+and the ramp are recorded; in ``PIVOT`` the roll/pitch channels track the leashed
+minimum-jerk ramp to level under the friction-limited collective with the
+attitude-priority mixer, and :func:`controllers.kernel.takeoff.pivot_step` decides lift-off
+or abort; after an abort the same law sets the vehicle down along the ramp reversed, the
+cap holding the raised side (``setdown_fade``), then fading out.
 """
 
 from __future__ import annotations
@@ -55,7 +55,7 @@ __all__ = ["begin_pivot", "filter_pose", "pivot_update"]
 @kernel_jit_internal
 def filter_pose(p, s, m: np.ndarray) -> None:
     """First-order filter (``slip_filter``) of position and attitude for the slip monitor,
-    the yaw unwrapped against the filtered one (``QuadrotorCascade._filter_pose``); the
+    the yaw unwrapped against the filtered one; the
     first sample after a reset sets it."""
     filtered = s.pose
     if s.pose_set == 0.0:
@@ -80,7 +80,7 @@ def _tipping(s) -> tuple:
 
 @kernel_jit_internal
 def begin_pivot(p, s, m: np.ndarray) -> None:
-    """Enter ``PIVOT`` from rest (``QuadrotorCascade._begin_pivot``): the resting pose, the
+    """Enter ``PIVOT`` from rest: the resting pose, the
     pivot feet and the ramp; a slope beyond ``max_slope`` is refused
     (``ABORTED_CANNOT_LEVEL``, with nothing to set down)."""
     filter_pose(p, s, m)  # the resting pose: filtered over the idle period
@@ -153,7 +153,7 @@ def pivot_update(
     forces: np.ndarray,
     wrench: np.ndarray,
 ) -> None:
-    """One ``PIVOT`` (or set-down) sample (``QuadrotorCascade._pivot_update``): rotor
+    """One ``PIVOT`` (or set-down) sample: rotor
     forces (4,) N into ``forces``; then the slip monitor, the level timer and, in
     ``PIVOT``, :func:`pivot_step`: stay, lift off (``SPOOLED``) or abort."""
     tk = p.takeoff

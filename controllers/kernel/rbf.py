@@ -1,13 +1,48 @@
-"""The RBF-ADRC robust network, compiled (Qiao et al. 2022, Eqs. 14-17; online law of
-``controllers.rbf``).
+"""The RBF-ADRC robust network, compiled: the 3-6-1 network of Qiao et al. 2022
+(Eqs. 14-17) with an online training law.
 
-One network of H hidden units per attitude channel k (0 roll, 1 pitch, 2 yaw). ``nets`` is
-the world's ``(P row, S row, H)`` (:func:`networks`): after the ``PARAMS`` record the
-initial weights W0 and the leakage pull (1 - decay) W0, (3, 2, 4 H); after the ``STATE``
-record the weights (3, 4 H: ``W_in`` row by row, then ``w_out``) and the activations h
-(3, H), each network's part a slice (``controllers.kernel.layout``); the inputs x,
-t = tanh(O) and the primed flag are the channel's state (``net_x``, ``net_t``,
+Structure (the paper's "RBFNN" is a tansig perceptron, ``tansig(k) = tanh(k)``), no
+biases::
+
+    x        = [e1 / s1, e2 / s2, y1 / s3]      (Eq. 14, normalised inputs)
+    h        = tanh(W_in x)                     (Eq. 15, W_in: (hidden, 3))
+    O        = w_out . h                        (Eq. 17)
+    u_robust = S tanh(O)                        (|u_robust| < S)
+
+``u_robust`` is added to the LADRC control and is part of the control fed to the
+observer, so the observer does not cancel it: it acts on the residual ``f - z3``.
+
+Training (the paper gives none): gradient descent on 1/2 s^2 through the sign of the input
+gain (Slotine & Li 1991, ch. 8; Lewis, Yesildirek & Liu 1996), s the filtered tracking
+error ``e1 + (Kd / Kp) e2`` the channel passes in. ``y'' = ... + b0 u``, so s' depends on u
+with the sign of b0. Per sample, with the activations of the previous forward pass (the
+one whose output the error now shows)::
+
+    g      = eta dt sign(b0) (s / s1) (1 - tanh(O)^2)
+    w_out <- w_out + g h - eta dt lambda (w_out - w_out0)
+    W_in  <- W_in + g (w_out * (1 - h^2)) x^T - eta dt lambda (W_in - W_in0)
+    every weight clipped to [-B, B]
+
+(eta = ``learning_rate`` 1/s, lambda = ``leakage``, B = ``weight_bound``; S is left out
+of the gradient so the rate does not depend on the output scale). The leakage pulls
+towards the initial weights, not towards zero (sigma-modification about a nominal value,
+Ioannou & Kokotovic 1983): without biases, W_in = 0 gives h = 0 and, with w_out = 0, a zero
+gradient for every weight, a network that can never learn again. The output is bounded
+by S by construction, the weights by the clipping. The initial weights
+(``controllers.settings.initial_weights``): W_in ~ U(-1, 1) from the seed and w_out = 0,
+so an untrained network adds nothing, or a warm start from a ``.npz`` file.
+
+Storage: one network of H hidden units per attitude channel k (0 roll, 1 pitch, 2 yaw).
+``nets`` is the world's ``(P row, S row, H)`` (:func:`networks`): after the ``PARAMS``
+record the initial weights W0 and the leakage pull (1 - decay) W0, (3, 2, 4 H); after the
+``STATE`` record the weights (3, 4 H: ``W_in`` row by row, then ``w_out``) and the
+activations h (3, H), each network's part a slice (``controllers.kernel.layout``); the
+inputs x, t = tanh(O) and the primed flag are the channel's state (``net_x``, ``net_t``,
 ``net_primed``).
+
+References: J.-J. E. Slotine, W. Li, "Applied Nonlinear Control", Prentice Hall, 1991;
+F. L. Lewis, A. Yesildirek, K. Liu, IEEE Trans. Neural Netw. 7(2), 388-399, 1996; P.
+Ioannou, P. Kokotovic, "Adaptive systems with reduced models", Springer, 1983.
 """
 
 from __future__ import annotations
@@ -62,7 +97,7 @@ def network_hidden(nets: tuple, k: int) -> np.ndarray:
 
 @kernel_inline
 def weight_norm(nets: tuple, k: int) -> float:
-    """sqrt(|W_in|_F^2 + |w_out|^2) of network ``k`` (``RbfNetwork.weight_norm``)."""
+    """sqrt(|W_in|_F^2 + |w_out|^2) of network ``k``."""
     w = network_weights(nets, k)
     total = 0.0
     for i in range(w.shape[0]):
@@ -72,8 +107,7 @@ def weight_norm(nets: tuple, k: int) -> float:
 
 @kernel_inline
 def network_reset(sc, nets: tuple, k: int) -> None:
-    """Initial weights, cleared activations (``RbfNetwork.reset``); ``sc``: the channel's
-    state."""
+    """Initial weights, cleared activations; ``sc``: the channel's state."""
     w0, _ = network_init(nets, k)
     w, h = network_weights(nets, k), network_hidden(nets, k)
     for i in range(w.shape[0]):
@@ -91,7 +125,7 @@ def network_update(
     pc, sc, nets: tuple, k: int, e1: float, e2: float, y1: float, error: float
 ) -> float:
     """Train on ``error`` with the previous activations, then evaluate; returns u_robust
-    (``RbfNetwork.update``). ``pc``, ``sc``: the channel's parameters and state."""
+    (module docstring). ``pc``, ``sc``: the channel's parameters and state."""
     _, pull = network_init(nets, k)
     w, h = network_weights(nets, k), network_hidden(nets, k)
     hidden = h.shape[0]

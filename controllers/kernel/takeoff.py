@@ -1,9 +1,8 @@
-"""The slope pivot's pure functions (``controllers.takeoff``, "Slope pivot"), compiled.
+"""The slope pivot's pure functions, compiled: geometry, statics and the phase rule of
+the slope take-off (``controllers.kernel.pivot``, docs/slope_takeoff.md).
 
-Each is its scalar reference of the same name, operation for operation in the same order,
-so the kernel's pivot agrees with ``controllers.cascade.QuadrotorCascade`` to round-off.
 Rotations are (3, 3) arrays; the pivot feet are a (4,) mask over the feet in the order
-``(+x +y), (+x -y), (-x +y), (-x -y)`` (``controllers.takeoff.pivot_feet``).
+``(+x +y), (+x -y), (-x +y), (-x -y)`` (:func:`pivot_feet`).
 """
 
 from __future__ import annotations
@@ -40,19 +39,18 @@ __all__ = [
 ]
 
 _SIGNS = ((1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0))
-"""(x, y) signs of the four feet, in ``controllers.takeoff.pivot_feet``'s order."""
+"""(x, y) signs of the four feet, in the order of the foot masks."""
 
 
 @kernel_inline
 def slope_angle(roll: float, pitch: float) -> float:
-    """Tilt of the body z axis from vertical, rad (``controllers.takeoff.slope_angle``)."""
+    """Tilt of the body z axis from vertical, rad."""
     return math.acos(min(1.0, max(-1.0, math.cos(roll) * math.cos(pitch))))
 
 
 @kernel_jit
 def rotation_zyx(roll: float, pitch: float, yaw: float) -> np.ndarray:
-    """``R = Rz(yaw) Ry(pitch) Rx(roll)`` (Qiao et al. 2022, Eq. 1), (3, 3)
-    (``controllers.takeoff.rotation_zyx``)."""
+    """``R = Rz(yaw) Ry(pitch) Rx(roll)`` (Qiao et al. 2022, Eq. 1), (3, 3)."""
     cf, sf = math.cos(roll), math.sin(roll)
     ct, st = math.cos(pitch), math.sin(pitch)
     cp, sp = math.cos(yaw), math.sin(yaw)
@@ -65,14 +63,14 @@ def rotation_zyx(roll: float, pitch: float, yaw: float) -> np.ndarray:
 
 @kernel_inline
 def _apply(r: np.ndarray, i: int, v0: float, v1: float, v2: float) -> float:
-    """Row ``i`` of ``r @ v`` (``controllers.takeoff._apply``)."""
+    """Row ``i`` of ``r @ v``."""
     return r[i, 0] * v0 + r[i, 1] * v1 + r[i, 2] * v2
 
 
 @kernel_inline
 def min_jerk(fraction: float) -> tuple:
     """``s = 10 u^3 - 15 u^4 + 6 u^5`` and its first two derivatives in ``u``, ``u`` the
-    fraction clipped to [0, 1] (``controllers.takeoff.min_jerk``)."""
+    fraction clipped to [0, 1]."""
     u = min(max(fraction, 0.0), 1.0)
     s = u * u * u * (10.0 - 15.0 * u + 6.0 * u * u)
     ds = 30.0 * u * u * (1.0 - u) * (1.0 - u)
@@ -82,7 +80,7 @@ def min_jerk(fraction: float) -> tuple:
 
 @kernel_inline
 def pivot_duration(slope: float, pivot_rate: float, pivot_min_time: float) -> float:
-    """Length of the attitude ramp, s (``controllers.takeoff.pivot_duration``)."""
+    """Length of the attitude ramp, s."""
     return max(pivot_min_time, slope / pivot_rate)
 
 
@@ -90,9 +88,10 @@ def pivot_duration(slope: float, pivot_rate: float, pivot_min_time: float) -> fl
 def pivot_reference(
     roll0: float, pitch0: float, roll1: float, pitch1: float, elapsed: float, duration: float
 ) -> tuple:
-    """Minimum-jerk roll and pitch references from (roll0, pitch0) to (roll1, pitch1):
-    (roll, rate, acceleration, pitch, rate, acceleration)
-    (``controllers.takeoff.pivot_reference``)."""
+    """Minimum-jerk roll and pitch references from (roll0, pitch0) to (roll1, pitch1),
+    ``elapsed`` s into a ramp of ``duration`` s: the pivot's from the deck's attitude to
+    level, the set-down's back. Returns (roll, rate, acceleration, pitch, rate,
+    acceleration); the rates and accelerations are the channels' feed-forward."""
     s, ds, dds = min_jerk(elapsed / duration)
     k1, k2 = ds / duration, dds / (duration * duration)
     d_roll, d_pitch = roll1 - roll0, pitch1 - pitch0
@@ -108,7 +107,7 @@ def pivot_reference(
 
 @kernel_inline
 def leashed(reference: float, measured: float, lead: float) -> float:
-    """``reference`` within ``lead`` of ``measured`` (``controllers.takeoff.leashed``)."""
+    """``reference`` within ``lead`` of ``measured``."""
     return min(max(reference, measured - lead), measured + lead)
 
 
@@ -121,8 +120,10 @@ def pivot_feet(
     pair_tilt: float,
     mask: np.ndarray,
 ) -> None:
-    """Into ``mask`` (4,): 1.0 for the feet within ``2 span sin(pair_tilt)`` of the
-    highest at rest, else 0.0 (``controllers.takeoff.pivot_feet``)."""
+    """Into ``mask`` (4,): 1.0 for the feet the pivot turns about, those within
+    ``2 span sin(pair_tilt)`` of the highest at rest: the uphill pair across a slope, one
+    corner on a diagonal one, all four on a level deck. Yaw does not change which feet
+    are uphill."""
     r = rotation_zyx(rest_roll, rest_pitch, 0.0)
     heights = np.empty(4)
     top = -np.inf
@@ -139,8 +140,13 @@ def pivot_feet(
 def foot_slip(
     rest: np.ndarray, pose: np.ndarray, mask: np.ndarray, span: float, depth: float, radius: float
 ) -> float:
-    """Largest horizontal slide of the pivot feet (``mask``) since rest, m, rolling removed
-    (``controllers.takeoff.foot_slip``). ``rest``, ``pose``: (6,) x, y, z, roll, pitch, yaw."""
+    """Largest horizontal slide of the pivot feet (``mask``) since rest, m, rolling
+    removed. ``rest``, ``pose``: (6,) x, y, z, roll, pitch, yaw.
+
+    Foot centre ``c = p + R f``. A sphere of ``radius`` r rolling without slip on a plane
+    of normal n moves its centre by ``r (theta x n)`` for a rotation vector theta; that part
+    is removed, with the rotation vector of ``R R0^T`` and the resting normal ``n = R0 e3``.
+    World x, y only, so a heaving deck reads as no slide."""
     r0 = rotation_zyx(rest[3], rest[4], rest[5])
     r1 = rotation_zyx(pose[3], pose[4], pose[5])
     rel = np.empty((3, 3))  # R1 R0^T
@@ -174,7 +180,7 @@ def foot_slip(
 
 @kernel_jit
 def downhill(rest_roll: float, rest_pitch: float) -> tuple:
-    """Unit downhill direction in the body plane at rest (``controllers.takeoff.downhill``)."""
+    """Unit downhill direction in the body plane at rest."""
     nx, ny = math.sin(rest_pitch), -math.sin(rest_roll) * math.cos(rest_pitch)
     size = math.hypot(nx, ny)
     if size > 1e-12:
@@ -184,9 +190,10 @@ def downhill(rest_roll: float, rest_pitch: float) -> tuple:
 
 @kernel_jit
 def pivot_normal(rest_roll: float, rest_pitch: float, mask: np.ndarray) -> tuple:
-    """Unit body-plane direction the pivot tips towards (``controllers.takeoff.
-    pivot_normal``): on a foot pair the normal of its line towards the COM, else
-    :func:`downhill`."""
+    """Unit body-plane direction the pivot tips towards: on a foot pair the normal
+    of the feet's line, from them towards the COM (the pair turns about its own line
+    whatever the deck's tilt along it; a torque about any other axis would shift the load
+    between the two feet), else :func:`downhill`."""
     count = 0.0
     mx, my = 0.0, 0.0
     for k in range(4):
@@ -205,8 +212,12 @@ def pivot_normal(rest_roll: float, rest_pitch: float, mask: np.ndarray) -> tuple
 def pivot_torques(
     tau_x: float, tau_y: float, tau_z: float, nx: float, ny: float, pair: bool
 ) -> tuple:
-    """On a foot ``pair`` the torque about the tipping axis ``e_z x n`` only, no yaw; else
-    unchanged (``controllers.takeoff.pivot_torques``)."""
+    """The torque (N m) the pivot demands: on a foot ``pair`` only the part about
+    the tipping axis ``e_z x n`` (n = :func:`pivot_normal`), no yaw; else unchanged. The
+    two feet hold the other axes, so a channel there moves nothing: its observer would
+    learn its own command as a disturbance and wind it up, and the torque would shift the
+    load between the feet until the lighter one slides. One pivot foot (a diagonal slope)
+    holds nothing but the tipping, so all three pass."""
     if not pair:
         return tau_x, tau_y, tau_z
     ax, ay = -ny, nx
@@ -216,15 +227,19 @@ def pivot_torques(
 
 @kernel_jit
 def slip_governor(slip: float, slip_yield: float, slip_limit: float) -> float:
-    """Fraction of the collective cap left after a slide of ``slip`` m
-    (``controllers.takeoff.slip_governor``)."""
+    """Fraction of the collective cap left after a slide of ``slip`` m."""
     return min(1.0, max(0.0, (slip_limit - slip) / (slip_limit - slip_yield)))
 
 
 @kernel_jit
 def slip_relief(governor: float, slope: float, rotation: float) -> float:
-    """The governor's fraction in proportion to the lean left
-    (``controllers.takeoff.slip_relief``)."""
+    """The :func:`slip_governor` fraction g applied in proportion to what it buys:
+    ``1 - (1 - g) min(1, sin b / sin s)``, ``b = s - min(d, s)`` the lean left after
+    pivoting by ``rotation`` d on a deck of ``slope`` s. The feet's load ratio ``F / N =
+    (W sin s - T sin d) / (W cos s - T cos d)`` falls with the thrust at the rate ``W
+    sin(s - d) / N^2``: at the breakout less thrust gives the feet their friction back
+    (the full cut), near level it gives nothing and only drops the raised side back onto
+    the deck. On a level deck the full cut."""
     if slope <= 0.0:
         return governor
     lean = slope - min(rotation, slope)
@@ -235,8 +250,10 @@ def slip_relief(governor: float, slope: float, rotation: float) -> float:
 def pivot_level(
     roll: float, pitch: float, nx: float, ny: float, pair: bool, tolerance: float
 ) -> bool:
-    """Level enough to lift off; on a foot ``pair`` only about the tipping axis
-    (``controllers.takeoff.pivot_level``)."""
+    """Level enough to lift off: ``|roll|, |pitch| < tolerance`` (rad); on a foot
+    ``pair`` only the tilt about the tipping axis. The feet set the other (the deck's own
+    tilt about that axis, which a moving deck changes); the flight after lift-off levels
+    it."""
     if pair:
         return abs(roll * -ny + pitch * nx) < tolerance
     return abs(roll) < tolerance and abs(pitch) < tolerance
@@ -246,10 +263,14 @@ def pivot_level(
 def pivot_levers(
     nx: float, ny: float, mask: np.ndarray, span: float, allocation: np.ndarray
 ) -> tuple:
-    """(a, L), m: the COM's distance along ``(nx, ny)`` (:func:`pivot_normal`) from the
-    pivot feet (``mask``) and the thrust's lever (``controllers.takeoff.pivot_levers``);
-    the rotors' body (x, y) are read from ``allocation`` (4, 4), A (rows ``tau_x = y_i
-    T_i``, ``tau_y = -x_i T_i``)."""
+    """(a, L), m: the COM's distance along ``(nx, ny)`` (:func:`pivot_normal`)
+    from the pivot feet (``mask``), ``a = max(-f . n)``, and the thrust's lever: the
+    moment about the feet per newton of the least collective that carries a pure tipping
+    torque with no yaw, thrusts ``c / 4 + k g_i`` with ``g_i = r_i . n`` and k as large as
+    keeps every rotor >= 0, so ``L = a + sum g_i^2 / (4 max(-g_i))``. The rotors' body
+    (x, y) are read from ``allocation`` (4, 4), A (rows ``tau_x = y_i T_i``, ``tau_y =
+    -x_i T_i``). Table 1's vehicle: a = 0.15, L = 0.397 across a foot pair; a = 0.212,
+    L = 0.387 on the diagonal (docs/slope_takeoff.md, "The slope limit")."""
     a = -np.inf
     for k in range(4):
         if mask[k] != 0.0:
@@ -268,16 +289,18 @@ def pivot_levers(
 def pivot_moment_collective(
     slope: float, rotation: float, weight: float, a: float, lever: float, height: float
 ) -> float:
-    """Least collective (N) whose moment about the pivot feet balances the weight's
-    (``controllers.takeoff.pivot_moment_collective``)."""
+    """Least collective (N) whose moment about the pivot feet balances the
+    weight's. After pivoting by ``rotation`` d on a deck of ``slope`` s the body still
+    leans ``b = s - min(d, s)``; the COM, ``a`` downhill of the feet and ``height`` h above
+    their contact points, has the lever ``a cos b + h sin b``, and the thrust acts at
+    ``lever`` L: ``T = W (a cos b + h sin b) / L``."""
     b = slope - min(rotation, slope)
     return weight * (a * math.cos(b) + height * math.sin(b)) / lever
 
 
 @kernel_inline
 def pivot_rotation(rest: np.ndarray, roll: float, pitch: float, yaw: float) -> float:
-    """Angle between the resting (``rest[3:6]``) and the current body z axes, rad
-    (``controllers.takeoff.pivot_rotation``)."""
+    """Angle between the resting (``rest[3:6]``) and the current body z axes, rad."""
     r0 = rotation_zyx(rest[3], rest[4], rest[5])
     r1 = rotation_zyx(roll, pitch, yaw)
     cos = 0.0
@@ -290,8 +313,13 @@ def pivot_rotation(rest: np.ndarray, roll: float, pitch: float, yaw: float) -> f
 def pivot_collective_cap(
     slope: float, rotation: float, weight: float, friction: float, hold: float
 ) -> float:
-    """Largest collective (N) the uphill feet hold by friction: ``W (mu cos s - sin s) /
-    (mu cos d - sin d)``, at most ``hold W`` (``controllers.takeoff.pivot_collective_cap``)."""
+    """Largest collective (N) for which the uphill feet hold by ``friction``
+    mu. Quasi-static, on a deck of ``slope`` s after pivoting by ``rotation`` d towards
+    level: the thrust T along the body z axis leaves the normal force ``N = W cos s - T
+    cos d`` and asks the feet for ``F = W sin s - T sin d`` in the plane; ``F <= mu N``
+    gives ``T <= W (mu cos s - sin s) / (mu cos d - sin d)``. At d = 0 this is the
+    breakout (all four feet down, the hardest moment); it grows to W at level. At most
+    ``hold W``, at least 0 (a slope steeper than ``atan(mu)`` allows no thrust)."""
     d = min(rotation, slope)
     denominator = friction * math.cos(d) - math.sin(d)
     numerator = friction * math.cos(slope) - math.sin(slope)
@@ -303,8 +331,7 @@ def pivot_collective_cap(
 
 @kernel_inline
 def breakout_ramp(elapsed: float, breakout_time: float) -> float:
-    """Fraction of the collective cap ``elapsed`` s into the pivot
-    (``controllers.takeoff.breakout_ramp``)."""
+    """Fraction of the collective cap ``elapsed`` s into the pivot."""
     if breakout_time <= 0.0:
         return 1.0
     return min(1.0, elapsed / breakout_time)
@@ -314,8 +341,12 @@ def breakout_ramp(elapsed: float, breakout_time: float) -> float:
 def setdown_fade(
     elapsed: float, duration: float, rotation: float, slope: float, abort_time: float
 ) -> float:
-    """Fraction of the collective cap in the set-down (``controllers.takeoff.
-    setdown_fade``)."""
+    """Fraction of the collective cap in the set-down after an abort: ``min(1, d /
+    s)``, how far the vehicle is still turned from the deck (``rotation`` d on a deck of
+    ``slope`` s), times a linear fade from 1 to 0 over ``abort_time`` once the ramp back
+    (``duration``) is over. The thrust brakes the raised side's fall back onto the
+    downhill feet and is gone once they are down; an abort at the breakout (d ~ 0) sets
+    down with none, so sliding feet get their normal force back."""
     raised = min(1.0, rotation / slope)
     if abort_time <= 0.0:
         return raised if elapsed < duration else 0.0
@@ -337,8 +368,13 @@ def pivot_step(
     near_level: bool,
     slip_yield: float,
 ) -> int:
-    """The phase after one ``PIVOT`` sample (``controllers.takeoff.pivot_step``): slid,
-    lift-off (``SPOOLED``), cannot level or still ``PIVOT``."""
+    """The phase after one ``PIVOT`` sample: ``SPOOLED`` (lift off) if the feet
+    slide (``slip > slip_yield``) ``near_level`` (within ``liftoff_lean``,
+    :func:`pivot_level`); ``ABORTED_SLID`` if ``slip > slip_limit``; ``SPOOLED`` once the
+    ramp (``duration``) is over, level has held ``pivot_settle`` (``level_held`` s) and
+    the deck is not rising (``vertical_velocity <= heave_rise_limit``) or the wait for
+    that has lasted ``heave_wait``; ``ABORTED_CANNOT_LEVEL`` if not ready ``pivot_timeout``
+    after the ramp; else ``PIVOT``. ``slip``: the filtered :func:`foot_slip`, m."""
     if near_level and slip > slip_yield:
         return Phase.SPOOLED
     if slip > slip_limit:

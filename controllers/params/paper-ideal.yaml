@@ -95,11 +95,11 @@ pid:  # poles at (s + w)^3: kp = 3 w^2, ki = w^3, kd = 3 w; derivative_tau in s
   pitch: {kp: 108.0, ki: 216.0, kd: 18.0, derivative_tau: 0.005}  # w = 6 rad/s
   yaw: {kp: 1.92, ki: 0.512, kd: 2.4, derivative_tau: 0.02}  # w = 0.8 rad/s
 
-# AP-ADRC (controllers.adaptive; the paper gives no rates, dead zones or bounds: ours,
+# AP-ADRC (controllers.kernel.channels; the paper gives no rates, dead zones or bounds: ours,
 # chosen for these reasons and measured on case 2, docs/reproduction.md):
 # * bounds [K0, 1.5 K0] (gamma / sigma = 0.5): sqrt(kp_max) = 34.6 / 33.1 / 35.7 rad/s on
 #   x / y / z stays at 0.7 omega_o (50 rad/s), so the adapted loop stays slower than its
-#   observer (controllers/adaptive.py);
+#   observer (controllers/kernel/channels.py);
 # * gamma_p = 50 1/s, sigma_p = 100 1/s (sigma dt = 0.1 < 1): case 2's only tracking
 #   transient is the start from rest against a moving reference and lasts ~0.09 s (the tilt
 #   limit binds for ~0.05 s), so Kp must be able to reach its bound in ~10 ms
@@ -120,7 +120,7 @@ adaptation:
   pitch: {gamma_p: 0.5, gamma_d: 0.5, sigma_p: 1.0, sigma_d: 1.0, kp_min: 14400.0, kp_max: 21600.0, kd_min: 240.0, kd_max: 360.0, e_deadzone: 0.0005, e_scale: 0.05}  # rad (unused by the registry)
   yaw: {gamma_p: 0.5, gamma_d: 0.5, sigma_p: 1.0, sigma_d: 1.0, kp_min: 14400.0, kp_max: 21600.0, kd_min: 240.0, kd_max: 360.0, e_deadzone: 0.0005, e_scale: 0.05}  # rad (unused by the registry)
 
-# RBF-ADRC robust network (controllers.rbf; the paper gives the 3-6-1 structure only).
+# RBF-ADRC robust network (controllers.kernel.rbf; the paper gives the 3-6-1 structure only).
 # output_scale S in rad/s^2 bounds u_robust; learning_rate in 1/s; input_scale = typical
 # (e1 rad, e2 rad/s, y rad); seed fixes the initial input weights.
 network:
@@ -128,16 +128,16 @@ network:
   pitch: {hidden: 6, output_scale: 2.0, learning_rate: 1.0, weight_bound: 5.0, leakage: 0.01, input_scale: [0.05, 0.5, 0.5], seed: 2, weights_file: null}
   yaw: {hidden: 6, output_scale: 2.0, learning_rate: 1.0, weight_bound: 5.0, leakage: 0.01, input_scale: [0.05, 0.5, 1.0], seed: 3, weights_file: null}
 
-# Take-off from a deck (controllers.takeoff; not in the paper): rotors idle until the
+# Take-off from a deck (controllers.kernel.cascade; not in the paper): rotors idle until the
 # altitude reference rises spool_threshold above the vehicle, then climb clearance with the
 # deck's attitude held before the full cascade levels the vehicle.
 takeoff:
   clearance: 0.1  # m
   spool_threshold: 0.01  # m
-  hold_bandwidth: 1.5  # rad/s: take-over offset decay (controllers.takeoff); equal to
+  hold_bandwidth: 1.5  # rad/s: take-over offset decay (controllers.kernel.blocks); equal to
   hold_time: 1.6  # s            return_bandwidth, so one decay throughout
   return_bandwidth: 1.5  # rad/s
-  # Slope take-off (docs/slope_takeoff.md; controllers.takeoff, "Slope pivot"). normal: lift
+  # Slope take-off (docs/slope_takeoff.md; controllers.kernel.pivot). normal: lift
   # off normal to the deck; pivot: level on the uphill feet first, then lift off vertically.
   mode: normal
   pivot_rate: 0.5  # rad/s mean rate of the min-jerk ramp from the deck's attitude to level

@@ -97,7 +97,7 @@ pid:  # poles at (s + w)^3: kp = 3 w^2, ki = w^3, kd = 3 w; derivative_tau in s
   pitch: {kp: 108.0, ki: 216.0, kd: 18.0, derivative_tau: 0.005}  # w = 6 rad/s
   yaw: {kp: 1.92, ki: 0.512, kd: 2.4, derivative_tau: 0.02}  # w = 0.8 rad/s
 
-# AP-ADRC (controllers.adaptive; the paper gives no rates). gamma, sigma in 1/s: each gain
+# AP-ADRC (controllers.kernel.channels; the paper gives no rates). gamma, sigma in 1/s: each gain
 # stays within [K0, K0 (1 + gamma / sigma)] = [K0, 1.5 K0]; e_scale is the error at which
 # adaptation runs at half speed (m or rad), e_deadzone the error it ignores.
 adaptation:
@@ -108,7 +108,7 @@ adaptation:
   pitch: {gamma_p: 0.5, gamma_d: 0.5, sigma_p: 1.0, sigma_d: 1.0, kp_min: 600.0, kp_max: 900.0, kd_min: 10.0, kd_max: 15.0, e_deadzone: 0.0005, e_scale: 0.05}  # rad
   yaw: {gamma_p: 0.5, gamma_d: 0.5, sigma_p: 1.0, sigma_d: 1.0, kp_min: 900.0, kp_max: 1350.0, kd_min: 36.0, kd_max: 54.0, e_deadzone: 0.0005, e_scale: 0.05}  # rad
 
-# RBF-ADRC robust network (controllers.rbf; the paper gives the 3-6-1 structure only).
+# RBF-ADRC robust network (controllers.kernel.rbf; the paper gives the 3-6-1 structure only).
 # output_scale S in rad/s^2 bounds u_robust; learning_rate in 1/s; input_scale = typical
 # (e1 rad, e2 rad/s, y rad); seed fixes the initial input weights.
 network:
@@ -116,16 +116,16 @@ network:
   pitch: {hidden: 6, output_scale: 2.0, learning_rate: 1.0, weight_bound: 5.0, leakage: 0.01, input_scale: [0.05, 0.5, 0.5], seed: 2, weights_file: null}
   yaw: {hidden: 6, output_scale: 2.0, learning_rate: 1.0, weight_bound: 5.0, leakage: 0.01, input_scale: [0.05, 0.5, 1.0], seed: 3, weights_file: null}
 
-# Take-off from a deck (controllers.takeoff; not in the paper): rotors idle until the
+# Take-off from a deck (controllers.kernel.cascade; not in the paper): rotors idle until the
 # altitude reference rises spool_threshold above the vehicle, then climb clearance with the
 # deck's attitude held before the full cascade levels the vehicle.
 takeoff:
   clearance: 0.1  # m
   spool_threshold: 0.01  # m
-  hold_bandwidth: 1.5  # rad/s: take-over offset decay (controllers.takeoff); equal to
+  hold_bandwidth: 1.5  # rad/s: take-over offset decay (controllers.kernel.blocks); equal to
   hold_time: 1.6  # s            return_bandwidth, so one decay throughout
   return_bandwidth: 1.5  # rad/s
-  # Slope take-off (docs/slope_takeoff.md; controllers.takeoff, "Slope pivot"). normal: lift
+  # Slope take-off (docs/slope_takeoff.md; controllers.kernel.pivot). normal: lift
   # off normal to the deck; pivot: level on the uphill feet first, then lift off vertically.
   mode: normal
   pivot_rate: 0.5  # rad/s mean rate of the min-jerk ramp from the deck's attitude to level

@@ -96,7 +96,7 @@ pid:  # poles at (s + w)^3: kp = 3 w^2, ki = w^3, kd = 3 w; derivative_tau in s
   pitch: {kp: 108.0, ki: 216.0, kd: 18.0, derivative_tau: 0.005}  # w = 6 rad/s
   yaw: {kp: 1.92, ki: 0.512, kd: 2.4, derivative_tau: 0.02}  # w = 0.8 rad/s
 
-# AP-ADRC (controllers.adaptive). gamma, sigma in 1/s: each gain stays within
+# AP-ADRC (controllers.kernel.channels). gamma, sigma in 1/s: each gain stays within
 # [K0, K0 (1 + gamma / sigma)] = [K0, 1.5 K0], inside sqrt(kp_max) <= omega_o / 3.
 # e_scale (m or rad): error at which adaptation runs at half speed; e_deadzone: ignored error.
 adaptation:
@@ -107,23 +107,23 @@ adaptation:
   pitch: {gamma_p: 0.5, gamma_d: 0.5, sigma_p: 1.0, sigma_d: 1.0, kp_min: 110.25, kp_max: 165.375, kd_min: 21.0, kd_max: 31.5, e_deadzone: 0.001, e_scale: 0.05}  # rad
   yaw: {gamma_p: 0.5, gamma_d: 0.5, sigma_p: 1.0, sigma_d: 1.0, kp_min: 1.0, kp_max: 1.5, kd_min: 2.0, kd_max: 3.0, e_deadzone: 0.002, e_scale: 0.1}  # rad
 
-# RBF-ADRC robust network (controllers.rbf). output_scale S (rad/s^2) bounds u_robust at
+# RBF-ADRC robust network (controllers.kernel.rbf). output_scale S (rad/s^2) bounds u_robust at
 # ~10 % of the channel's output limit; input_scale = typical (e1 rad, e2 rad/s, y rad).
 network:
   roll: {hidden: 6, output_scale: 0.5, learning_rate: 1.0, weight_bound: 5.0, leakage: 0.01, input_scale: [0.05, 0.5, 0.3], seed: 1, weights_file: null}
   pitch: {hidden: 6, output_scale: 0.5, learning_rate: 1.0, weight_bound: 5.0, leakage: 0.01, input_scale: [0.05, 0.5, 0.3], seed: 2, weights_file: null}
   yaw: {hidden: 6, output_scale: 0.02, learning_rate: 1.0, weight_bound: 5.0, leakage: 0.01, input_scale: [0.1, 0.2, 3.14], seed: 3, weights_file: null}
 
-# Take-off from a deck (controllers.takeoff; not in the paper): rotors idle until the
+# Take-off from a deck (controllers.kernel.cascade; not in the paper): rotors idle until the
 # altitude reference rises spool_threshold above the vehicle, then climb clearance while the
 # attitude blends from the deck's to level, before the full cascade takes over.
 takeoff:
-  clearance: 0.05  # m: least that keeps the uphill feet clear leveling 15 deg (controllers.takeoff)
+  clearance: 0.05  # m: least that keeps the uphill feet clear leveling 15 deg (controllers.kernel.cascade)
   spool_threshold: 0.005  # m: early, so the half-spooled rotors never meet the deck's jitter
   hold_bandwidth: 1.3  # rad/s: take-over offset decay until hold_time (brakes the drift, levels in time)
   hold_time: 1.6  # s after take-over (~1.8 s after lift-off): past the level window
   return_bandwidth: 2.5  # rad/s from hold_time on: hover 2.55-2.70 s after lift-off, tilted_deck
-  # Slope take-off (docs/slope_takeoff.md; controllers.takeoff, "Slope pivot"). normal: lift
+  # Slope take-off (docs/slope_takeoff.md; controllers.kernel.pivot). normal: lift
   # off normal to the deck; pivot: level on the uphill feet first, then lift off vertically.
   mode: normal
   pivot_rate: 0.5  # rad/s mean rate of the min-jerk ramp from the deck's attitude to level

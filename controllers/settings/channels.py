@@ -109,10 +109,10 @@ def check_channel(gains: AdrcGains, *, dt: float, name: str = "") -> None:
     """Raise ``ValueError`` for an invalid ``dt`` (s) or an unstable Euler observer
     (omega_o dt >= 2) of the channel ``name``."""
     if not (math.isfinite(dt) and dt > 0.0):
-        raise ValueError(f"AdrcChannel {name!r}: dt must be > 0 s, got {dt}")
+        raise ValueError(f"ADRC channel {name!r}: dt must be > 0 s, got {dt}")
     if gains.observer == "euler" and gains.omega_o * dt >= EULER_STABILITY_LIMIT:
         raise ValueError(
-            f"AdrcChannel {name!r}: Euler observer unstable, omega_o * dt = "
+            f"ADRC channel {name!r}: Euler observer unstable, omega_o * dt = "
             f"{gains.omega_o} * {dt} = {gains.omega_o * dt:g} >= {EULER_STABILITY_LIMIT}; "
             f'use observer="zoh" or a smaller dt'
         )
@@ -171,21 +171,19 @@ def check_adaptation(config: AdaptiveGainConfig, *, kp0: float, kd0: float, dt: 
     """Raise ``ValueError`` unless ``config`` can adapt gains designed at (kp0, kd0) at the
     sample time ``dt`` (designed gains inside the projection bounds, stable leakage)."""
     if not (math.isfinite(dt) and dt > 0.0):
-        raise ValueError(f"AdaptiveGains: dt must be > 0 s, got {dt}")
+        raise ValueError(f"adaptation: dt must be > 0 s, got {dt}")
     if not config.kp_min <= kp0 <= config.kp_max:
         raise ValueError(
-            f"AdaptiveGains: kp0 = {kp0} outside [kp_min, kp_max] = "
-            f"[{config.kp_min}, {config.kp_max}]"
+            f"adaptation: kp0 = {kp0} outside [kp_min, kp_max] = [{config.kp_min}, {config.kp_max}]"
         )
     if not config.kd_min <= kd0 <= config.kd_max:
         raise ValueError(
-            f"AdaptiveGains: kd0 = {kd0} outside [kd_min, kd_max] = "
-            f"[{config.kd_min}, {config.kd_max}]"
+            f"adaptation: kd0 = {kd0} outside [kd_min, kd_max] = [{config.kd_min}, {config.kd_max}]"
         )
     for label in ("sigma_p", "sigma_d"):
         if getattr(config, label) * dt >= 1.0:
             raise ValueError(
-                f"AdaptiveGains: {label} * dt = {getattr(config, label) * dt:g} must be < 1 "
+                f"adaptation: {label} * dt = {getattr(config, label) * dt:g} must be < 1 "
                 f"(leakage recursion unstable); lower {label} or dt"
             )
 
@@ -306,12 +304,12 @@ def check_network(config: RbfConfig, *, dt: float, b0: float) -> None:
     """Raise ``ValueError`` unless ``config`` can train at the sample time ``dt`` (s) in a
     channel of input gain ``b0`` (the leakage step must not overshoot)."""
     if not (math.isfinite(dt) and dt > 0.0):
-        raise ValueError(f"RbfNetwork: dt must be > 0 s, got {dt}")
+        raise ValueError(f"network: dt must be > 0 s, got {dt}")
     if not (math.isfinite(b0) and b0 != 0.0):
-        raise ValueError(f"RbfNetwork: b0 must be finite and non-zero, got {b0}")
+        raise ValueError(f"network: b0 must be finite and non-zero, got {b0}")
     if config.learning_rate * dt * config.leakage >= 1.0:
         raise ValueError(
-            f"RbfNetwork: learning_rate * dt * leakage = "
+            f"network: learning_rate * dt * leakage = "
             f"{config.learning_rate * dt * config.leakage:g} must be < 1 (weight decay "
             f"would overshoot zero); lower leakage or learning_rate"
         )

@@ -9,7 +9,7 @@ Channels and errors
 -------------------
 ``e = reference - output``. x, y, z: ``reference_position - position``; yaw:
 ``reference_yaw - euler[:, 2]`` wrapped to (-pi, pi]; roll and pitch: the cascade's
-internals ``roll_target`` / ``pitch_target`` (``controllers.cascade``) minus the Euler
+internals ``roll_target`` / ``pitch_target`` (``controllers.kernel.cascade``) minus the Euler
 angle, or ``0 - angle`` when the controller records no such internals.
 
 Per channel (``channels.<name>``)

@@ -19,7 +19,7 @@ Figures (file names)
 Disturbance windows are shaded on every time plot. Compared runs differ in colour *and*
 line style (:func:`_style`), so runs with equal curves stay visible on top of each other;
 references and targets are wide translucent bands under the thin flown lines. On a deck
-take-off the ground phase (rotors idle, no attitude control, ``controllers/takeoff.py``) is
+take-off the ground phase (rotors idle, no attitude control, ``controllers/kernel/cascade.py``) is
 shaded grey and no attitude target is drawn there, since the controller has none.
 matplotlib is imported lazily (this module is imported by the CLI).
 """

@@ -2,7 +2,7 @@
 ``models/quadrotor.xml``.
 
 The take-off metrics (foot slip, ``quadsim.analysis.metrics``) and the controller's pivot
-(``controllers.takeoff.TakeoffConfig.foot``, filled in by ``quadsim.sim.controller_factory``)
+(``controllers.settings.TakeoffConfig.foot``, filled in by ``quadsim.sim.controller_factory``)
 both need where the feet are; both read them here, from the MJCF the physics simulates.
 The file is parsed with ``xml.etree`` (the geoms give ``pos`` and ``size`` explicitly), so
 this module needs neither MuJoCo nor numba.
@@ -39,7 +39,7 @@ class Feet:
 
     @property
     def takeoff_foot(self) -> tuple[float, float, float]:
-        """``(span, depth, radius)`` of ``controllers.takeoff.TakeoffConfig.foot``: feet at
+        """``(span, depth, radius)`` of ``controllers.settings.TakeoffConfig.foot``: feet at
         ``(+-span, +-span, -depth)``. ValueError for feet not laid out so."""
         span = abs(self.centres[0][0])
         depth = -self.centres[0][2]

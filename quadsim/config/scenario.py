@@ -304,7 +304,7 @@ class Scenario:
     liftoff: LiftoffSpec = LiftoffSpec()
     envelope: EnvelopeSpec = EnvelopeSpec()
     landing: LandingConfig | None = None
-    """Land on the deck from ``landing.start`` (``controllers.landing``, docs/landing.md);
+    """Land on the deck from ``landing.start`` (``controllers.kernel.landing``, docs/landing.md);
     needs ``reference.relative_to: deck_tracked``."""
 
     def __post_init__(self) -> None:
@@ -370,7 +370,7 @@ class Scenario:
     @property
     def landing_offset(self) -> tuple[float, float, float]:
         """m: the reference pieces' value at ``landing.start``, the reference's position
-        relative to the deck centre while landing (``controllers.landing``)."""
+        relative to the deck centre while landing (``controllers.kernel.landing``)."""
         start = 0.0 if self.landing is None else self.landing.start
         axes = (self.reference.x, self.reference.y, self.reference.z)
         return tuple(float(channel_value(p, start)) for p in axes)

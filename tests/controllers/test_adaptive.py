@@ -1,4 +1,5 @@
-"""AP-ADRC gain adaptation (controllers.adaptive; Qiao et al. 2022, Eqs. 24-28, replaced)."""
+"""AP-ADRC gain adaptation (Qiao et al. 2022, Eqs. 24-28, replaced): the kernel's step
+``controllers.kernel.channels.adapt_gains`` on a channel packed from its settings."""
 
 from __future__ import annotations
 
@@ -8,8 +9,9 @@ import math
 import numpy as np
 import pytest
 
-from controllers.adaptive import AdaptiveGains
-from controllers.settings import AdaptiveGainConfig
+from controllers.kernel.channels import adapt_gains
+from controllers.settings import AdaptiveGainConfig, AdrcGains
+from tests.one_channel import ROLL, OneChannel
 
 DT = 1e-3
 
@@ -22,15 +24,32 @@ def _config(**changes: float) -> AdaptiveGainConfig:
     return dataclasses.replace(base, **changes)
 
 
+class Gains:
+    """(Kp, Kd) of a channel with design gains ``kp0``, ``kd0``, stepped by the kernel."""
+
+    def __init__(self, config: AdaptiveGainConfig, *, kp0: float, kd0: float, dt: float) -> None:
+        design = AdrcGains(kp=kp0, kd=kd0, b0=1.0, omega_o=100.0, r=0.0, h0=0.0, td=False)
+        self._pc = OneChannel(design, dt, adaptation=config).p.ch[ROLL]
+        self.kp0, self.kd0 = kp0, kd0
+        self.reset()
+
+    def reset(self) -> None:
+        self.kp, self.kd = self.kp0, self.kd0
+
+    def update(self, e1: float, e2: float) -> tuple[float, float]:
+        self.kp, self.kd = adapt_gains(self._pc, self.kp, self.kd, e1, e2)
+        return self.kp, self.kd
+
+
 def test_zero_error_keeps_design_gains() -> None:
-    gains = AdaptiveGains(_config(), kp0=25.0, kd0=10.0, dt=DT)
+    gains = Gains(_config(), kp0=25.0, kd0=10.0, dt=DT)
     for _ in range(1000):
         kp, kd = gains.update(0.0, 0.0)
     assert (kp, kd) == (25.0, 10.0)
 
 
 def test_dead_zone_stops_adaptation() -> None:
-    gains = AdaptiveGains(_config(e_deadzone=0.1), kp0=25.0, kd0=10.0, dt=DT)
+    gains = Gains(_config(e_deadzone=0.1), kp0=25.0, kd0=10.0, dt=DT)
     for _ in range(1000):
         gains.update(0.099, 5.0 * 0.099)  # |e2| below sqrt(kp0) * deadzone too
     assert (gains.kp, gains.kd) == (25.0, 10.0)
@@ -44,7 +63,7 @@ def test_constant_error_converges_to_analytic_equilibrium() -> None:
     c = _config()
     kp0, kd0 = 25.0, 10.0
     e1, e2 = 0.05, 0.2
-    gains = AdaptiveGains(c, kp0=kp0, kd0=kd0, dt=DT)
+    gains = Gains(c, kp0=kp0, kd0=kd0, dt=DT)
     for _ in range(40_000):  # 40 s = 20 leakage time constants
         gains.update(e1, e2)
     eps1, eps2 = e1 / c.e_scale, e2 / (math.sqrt(kp0) * c.e_scale)
@@ -59,7 +78,7 @@ def test_gains_stay_in_lyapunov_bound_under_60_s_of_noise() -> None:
     rng = np.random.default_rng(7)
     c = _config()
     for kp0, kd0 in ((25.0, 10.0), (800.0, 75.0)):
-        gains = AdaptiveGains(c, kp0=kp0, kd0=kd0, dt=DT)
+        gains = Gains(c, kp0=kp0, kd0=kd0, dt=DT)
         errors = rng.normal(size=(60_000, 2)) * rng.choice([0.01, 10.0], (60_000, 1))
         history = np.array([gains.update(e1, e2) for e1, e2 in errors])
         assert np.all(history[:, 0] >= kp0)
@@ -71,7 +90,7 @@ def test_gains_stay_in_lyapunov_bound_under_60_s_of_noise() -> None:
 
 def test_projection_bounds_are_hit_and_respected() -> None:
     c = _config(gamma_p=50.0, gamma_d=50.0, kp_max=40.0, kd_max=12.0)
-    gains = AdaptiveGains(c, kp0=25.0, kd0=10.0, dt=DT)
+    gains = Gains(c, kp0=25.0, kd0=10.0, dt=DT)
     history = np.array([gains.update(1.0, 10.0) for _ in range(5000)])
     assert history[:, 0].max() == 40.0
     assert history[:, 1].max() == 12.0
@@ -82,8 +101,8 @@ def test_adaptation_is_scale_invariant() -> None:
     # so one (gamma, sigma) serves Kp0 = 25 and the paper's Kp0 ~ 900.
     rng = np.random.default_rng(3)
     c = _config()
-    small = AdaptiveGains(c, kp0=25.0, kd0=10.0, dt=DT)
-    large = AdaptiveGains(c, kp0=900.0, kd0=60.0, dt=DT)
+    small = Gains(c, kp0=25.0, kd0=10.0, dt=DT)
+    large = Gains(c, kp0=900.0, kd0=60.0, dt=DT)
     for e1, e2 in rng.normal(scale=[0.1, 0.5], size=(3000, 2)):
         kp_s, kd_s = small.update(e1, e2)
         kp_l, kd_l = large.update(e1, 6.0 * e2)
@@ -94,15 +113,13 @@ def test_adaptation_is_scale_invariant() -> None:
 
 def test_leakage_returns_gains_to_design_values() -> None:
     c = _config()
-    gains = AdaptiveGains(c, kp0=25.0, kd0=10.0, dt=DT)
+    gains = Gains(c, kp0=25.0, kd0=10.0, dt=DT)
     for _ in range(2000):
         gains.update(1.0, 10.0)
     excess = gains.kp - 25.0
     for _ in range(1000):
         gains.update(0.0, 0.0)
     assert gains.kp - 25.0 == pytest.approx(excess * (1 - c.sigma_p * DT) ** 1000, rel=1e-9)
-    gains.reset()
-    assert (gains.kp, gains.kd) == (25.0, 10.0)
 
 
 @pytest.mark.parametrize(
@@ -116,6 +133,6 @@ def test_config_rejects_invalid_values(changes: dict[str, float]) -> None:
 
 def test_rejects_initial_gains_outside_bounds_and_fast_leakage() -> None:
     with pytest.raises(ValueError, match="kp0"):
-        AdaptiveGains(_config(kp_max=20.0), kp0=25.0, kd0=10.0, dt=DT)
+        Gains(_config(kp_max=20.0), kp0=25.0, kd0=10.0, dt=DT)
     with pytest.raises(ValueError, match="sigma_p"):
-        AdaptiveGains(_config(sigma_p=2000.0), kp0=25.0, kd0=10.0, dt=DT)
+        Gains(_config(sigma_p=2000.0), kp0=25.0, kd0=10.0, dt=DT)

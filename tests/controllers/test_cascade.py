@@ -1,4 +1,5 @@
-"""The cascade in closed loop on an independent numpy rigid-body model of Table 1's vehicle."""
+"""The cascade in closed loop on an independent numpy rigid-body model of Table 1's vehicle:
+the production controller (``controllers.registry.build_controller``, the compiled kernel)."""
 
 from __future__ import annotations
 
@@ -7,11 +8,12 @@ import math
 import numpy as np
 import pytest
 
-from controllers.cascade import QuadrotorCascade, wrap_angle
 from controllers.config import load_parameter_set
 from controllers.interface import Measurement, Reference, VehicleController
-from controllers.pid import PidChannel
+from controllers.kernel import CompiledController
 from controllers.registry import CONTROLLERS, build_controller
+from controllers.settings import PidGains
+from controllers.spec import CascadeSpec, ChannelSpec
 from controllers.vehicle import VehicleParams, rotor_positions, spin_directions
 
 DT = 0.002  # s; tests run the controller at 500 Hz to stay fast
@@ -133,7 +135,7 @@ def fly(
     return log
 
 
-def tuned_controller(name: str, params: VehicleParams) -> QuadrotorCascade:
+def tuned_controller(name: str, params: VehicleParams) -> VehicleController:
     return build_controller(
         name,
         params=params,
@@ -198,7 +200,9 @@ def test_yaw_turns_the_short_way_across_pi() -> None:
     log = fly(tuned_controller("ladrc", params), body, reference, 8.0)
     unwrapped = np.unwrap(log[:, 5])
     assert unwrapped.min() > 2.95  # never turned the long way (through 0)
-    assert wrap_angle(body.measure().euler[2] - (-3.0)) == pytest.approx(0.0, abs=0.05)
+    assert math.remainder(body.measure().euler[2] - (-3.0), 2 * math.pi) == pytest.approx(
+        0.0, abs=0.05
+    )
     assert unwrapped[-1] > math.pi  # premise: it crossed the wrap
 
 
@@ -235,60 +239,35 @@ def test_same_inputs_same_outputs() -> None:
     np.testing.assert_array_equal(runs[0], runs[1])
 
 
-def test_position_decimation() -> None:
-    params = VehicleParams()
+PID_GAINS = {
+    **dict.fromkeys("xyz", (6.75, 3.375, 4.5)),
+    **dict.fromkeys(("roll", "pitch"), (108.0, 216.0, 18.0)),
+    "yaw": (1.92, 0.512, 2.4),
+}
+"""(kp, ki, kd) of a PID cascade; the position loops' tuned for 4 DT."""
 
-    def pid(dt: float, name: str) -> PidChannel:
-        gains = {"x": (6.75, 3.375, 4.5), "y": (6.75, 3.375, 4.5), "z": (6.75, 3.375, 4.5)}
-        gains |= {"roll": (108.0, 216.0, 18.0), "pitch": (108.0, 216.0, 18.0)}
-        gains["yaw"] = (1.92, 0.512, 2.4)
-        kp, ki, kd = gains[name]
-        return PidChannel(dt=dt, kp=kp, ki=ki, kd=kd, derivative_tau=0.01, name=name)
 
-    controller = QuadrotorCascade(
-        params=params,
-        dt=DT,
-        position={c: pid(4 * DT, c) for c in ("x", "y", "z")},
-        attitude={c: pid(DT, c) for c in ("roll", "pitch", "yaw")},
-        thrust_min=0.0,
-        thrust_max=THRUST_MAX,
-        max_tilt=0.35,
-        position_decimation=4,
+def _pid_spec(params: VehicleParams, **changes) -> CascadeSpec:
+    channels = tuple(
+        ChannelSpec(PidGains(kp, ki, kd, derivative_tau=0.01)) for kp, ki, kd in PID_GAINS.values()
     )
+    spec = {"thrust_min": 0.0, "thrust_max": THRUST_MAX, "max_tilt": 0.35} | changes
+    return CascadeSpec(params, channels, **spec)
+
+
+def test_position_decimation() -> None:
+    """The position loops run every fourth sample at four times the sample time."""
+    params = VehicleParams()
+    spec = _pid_spec(params, position_decimation=4)
+    assert spec.channel_dt("x", DT) == 4 * DT and spec.channel_dt("roll", DT) == DT
+    controller = CompiledController(spec, DT)
     body = RigidBody(params, np.zeros(3))
     fly(controller, body, Reference(np.array([0.0, 0.0, 1.0]), 0.0), 8.0)
     assert body.measure().position == pytest.approx([0.0, 0.0, 1.0], abs=0.03)
 
 
-def test_position_channels_must_run_at_the_decimated_rate() -> None:
-    params = VehicleParams()
-
-    def ch(dt: float) -> PidChannel:
-        return PidChannel(dt=dt, kp=1.0, ki=0.0, kd=1.0, derivative_tau=0.0)
-
-    with pytest.raises(ValueError, match=r"channel 'x' has sample time 0.002 s but runs every"):
-        QuadrotorCascade(
-            params=params,
-            dt=DT,
-            position={c: ch(DT) for c in "xyz"},
-            attitude={c: ch(DT) for c in ("roll", "pitch", "yaw")},
-            thrust_min=0.0,
-            thrust_max=THRUST_MAX,
-            max_tilt=0.35,
-            position_decimation=2,
-        )
-
-
 def test_channels_must_be_complete() -> None:
     params = VehicleParams()
-    ch = {c: PidChannel(dt=DT, kp=1.0, ki=0.0, kd=1.0, derivative_tau=0.0) for c in "xyz"}
-    with pytest.raises(ValueError, match="attitude channels"):
-        QuadrotorCascade(
-            params=params,
-            dt=DT,
-            position=ch,
-            attitude={"roll": ch["x"], "pitch": ch["y"]},
-            thrust_min=0.0,
-            thrust_max=THRUST_MAX,
-            max_tilt=0.35,
-        )
+    spec = _pid_spec(params)
+    with pytest.raises(ValueError, match="need 6 channels"):
+        CompiledController(CascadeSpec(params, spec.channels[:5], 0.0, THRUST_MAX, 0.35), DT)

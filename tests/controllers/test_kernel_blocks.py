@@ -1,5 +1,6 @@
-"""Compiled blocks of ``controllers.kernel`` against analytic expectations and against the
-scalar reference blocks they transcribe."""
+"""Compiled blocks of ``controllers.kernel`` against analytic expectations: the TD's
+fhan and step, the LESO's poles, the yaw wrap, the take-over offset and the slope
+pivot's geometry (``controllers.kernel.takeoff``, rotations checked against SciPy's)."""
 
 from __future__ import annotations
 
@@ -7,25 +8,17 @@ import math
 
 import numpy as np
 import pytest
+from scipy.spatial.transform import Rotation
 
-from controllers import takeoff as rt
-from controllers.cascade import wrap_angle as reference_wrap
 from controllers.kernel import takeoff as kt
-from controllers.kernel.blocks import attitude_targets, fhan, leso_step, td_step, wrap_angle
-from controllers.kernel.mixer import mix
-from controllers.kernel.mixer import mix_airmode as kernel_mix_airmode
-from controllers.kernel.pack import pack
-from controllers.mixer import Mixer
-from controllers.settings import PidGains, TakeoffConfig, observer_gains
-from controllers.spec import CascadeSpec, ChannelSpec
-from controllers.targets import attitude_targets as reference_targets
-from controllers.td import fhan as reference_fhan
-from controllers.vehicle import VehicleParams
+from controllers.kernel.blocks import fhan, leso_step, takeover_offset, td_step, wrap_angle
+from controllers.phase import Phase
+from controllers.settings import TakeoffConfig, observer_gains
 
 TOL = {"rtol": 1e-12, "atol": 1e-12}
 
 
-def test_fhan_equals_the_reference_and_is_bounded() -> None:
+def test_fhan_is_bounded_and_drives_towards_the_origin() -> None:
     rng = np.random.default_rng(0)
     for x1, x2, r, h0 in zip(
         rng.normal(0, 2, 1000),
@@ -34,10 +27,11 @@ def test_fhan_equals_the_reference_and_is_bounded() -> None:
         rng.uniform(1e-3, 0.3, 1000),
         strict=True,
     ):
-        got = fhan(x1, x2, r, h0)
-        assert got == pytest.approx(reference_fhan(x1, x2, r, h0), rel=1e-12, abs=1e-12)
-        assert abs(got) <= r * (1 + 1e-12)
+        assert abs(fhan(x1, x2, r, h0)) <= r * (1 + 1e-12)
     assert fhan(0.0, 0.0, 3.0, 0.01) == 0.0
+    # far from the origin at rest: full acceleration back towards it
+    assert fhan(5.0, 0.0, 3.0, 0.01) == pytest.approx(-3.0)
+    assert fhan(-5.0, 0.0, 3.0, 0.01) == pytest.approx(3.0)
 
 
 def test_td_reaches_a_step_in_minimum_time_without_overshoot() -> None:
@@ -95,131 +89,117 @@ def test_zoh_leso_is_exact_for_a_held_input_and_constant_disturbance() -> None:
     np.testing.assert_allclose(z, (x[0], x[1], f), rtol=0, atol=1e-9)
 
 
-def test_wrap_angle_is_the_reference_bit_for_bit() -> None:
+def test_wrap_angle_lands_in_the_half_open_interval() -> None:
+    """(-pi, pi], 2 pi away from the input: the IEEE remainder, with -pi mapped to +pi."""
     rng = np.random.default_rng(3)
     two_pi = 2.0 * math.pi
-    angles = np.concatenate(
-        [
-            rng.uniform(-50.0, 50.0, 3000),
-            [0.0, -0.0, math.pi, -math.pi, two_pi, -two_pi, 3 * math.pi, -3 * math.pi],
-            np.nextafter(math.pi, [0.0, 10.0]),
-            np.nextafter(-math.pi, [0.0, -10.0]),
-        ]
-    )
-    for a in angles.tolist():
-        assert wrap_angle(a) == reference_wrap(a)
+    for a in rng.uniform(-50.0, 50.0, 3000).tolist():
+        got = wrap_angle(a)
+        assert -math.pi < got <= math.pi
+        assert got == pytest.approx(math.remainder(a, two_pi), abs=1e-12)
+        turns = (a - got) / two_pi
+        assert turns == pytest.approx(round(turns), abs=1e-12)
+    assert wrap_angle(math.pi) == math.pi
+    assert wrap_angle(-math.pi) == math.pi
+    assert wrap_angle(3 * math.pi) == pytest.approx(math.pi)
+    assert wrap_angle(-3 * math.pi) == pytest.approx(math.pi)
+    for k in (0, 1, -1, 5, -7):
+        assert wrap_angle(k * two_pi) == pytest.approx(0.0, abs=1e-12)
+    assert wrap_angle(0.0) == 0.0
+    below = math.nextafter(math.pi, 0.0)
+    assert wrap_angle(below) == below
+    assert wrap_angle(math.nextafter(-math.pi, 0.0)) == math.nextafter(-math.pi, 0.0)
 
 
-def test_attitude_targets_equal_the_reference() -> None:
-    rng = np.random.default_rng(4)
-    for _ in range(1000):
-        hx, hy = rng.normal(0, 4, 2)
-        hz = rng.uniform(-3, 20)
-        yaw, roll, pitch = rng.uniform(-4, 4), rng.normal(0, 0.3), rng.normal(0, 0.3)
-        tilt, floor = rng.uniform(0.1, 1.4), rng.uniform(0.5, 3)
-        got = attitude_targets(hx, hy, hz, yaw, roll, pitch, math.tan(tilt), math.cos(tilt), floor)
-        want = reference_targets(
-            hx, hy, hz, yaw, roll, pitch, max_tilt=tilt, min_vertical_accel=floor
+def test_takeover_offset_is_a_critically_damped_decay_in_two_stages() -> None:
+    """o(0) = o0, o'(0) = v0, o'' + 2 w o' + w^2 o = 0 with w the hold bandwidth until
+    ``hold_time``, the return bandwidth after it; offset and rate continuous there."""
+    o0, v0, hold, w_hold, w_return, h = 0.4, -0.3, 1.6, 1.3, 2.5, 1e-5
+    o, v, _ = takeover_offset(o0, v0, 0.0, hold, w_hold, w_return)
+    assert (o, v) == pytest.approx((o0, v0))
+    for t, w in ((0.7, w_hold), (2.5, w_return)):
+        o_m, o_t, o_p = (
+            takeover_offset(o0, v0, t + d, hold, w_hold, w_return)[0] for d in (-h, 0, h)
         )
-        np.testing.assert_allclose(got, (want.roll, want.pitch, want.collective), **TOL)
+        _, rate, accel = takeover_offset(o0, v0, t, hold, w_hold, w_return)
+        assert rate == pytest.approx((o_p - o_m) / (2 * h), rel=1e-6)
+        assert accel == pytest.approx((o_p - 2 * o_t + o_m) / h**2, rel=1e-4)
+        assert accel + 2 * w * rate + w * w * o_t == pytest.approx(0.0, abs=1e-12)
+    before = takeover_offset(o0, v0, hold - 1e-9, hold, w_hold, w_return)
+    after = takeover_offset(o0, v0, hold, hold, w_hold, w_return)
+    np.testing.assert_allclose(before[:2], after[:2], atol=1e-8)
+    assert abs(takeover_offset(o0, v0, 10.0, hold, w_hold, w_return)[0]) < 1e-6
 
 
-def _mixer_row(params: VehicleParams, lo: float, hi: float) -> np.ndarray:
-    pid = ChannelSpec(PidGains(1.0, 0.0, 0.0, 0.0))
-    spec = CascadeSpec(params, (pid,) * 6, thrust_min=lo, thrust_max=hi, max_tilt=0.3)
-    return pack([spec], 1e-3).params[0]
+def _rotation(roll: float, pitch: float, yaw: float) -> np.ndarray:
+    """Second implementation of R = Rz(yaw) Ry(pitch) Rx(roll): SciPy's intrinsic ZYX."""
+    return Rotation.from_euler("ZYX", [yaw, pitch, roll]).as_matrix()
 
 
-@pytest.mark.parametrize("layout", ["x", "+"])
-def test_mixer_equals_the_reference_mixer(layout: str) -> None:
-    params = VehicleParams(layout=layout)
-    rng = np.random.default_rng(11)
-    m = 1500
-    limits = [(0.0, 9.8), (0.5, 6.0), (-np.inf, np.inf), (0.0, np.inf)]
-    rows = {lim: _mixer_row(params, *lim) for lim in limits}
-    mixers = {lim: Mixer(params, thrust_min=lim[0], thrust_max=lim[1]) for lim in limits}
-    saturated = 0
-    forces = np.empty(4)
-    for _ in range(m):
-        lo, hi = limits[rng.integers(len(limits))]
-        torques = rng.standard_normal(3) * [2.0, 2.0, 0.3] * rng.choice([0.0, 0.1, 1.0, 5.0])
-        if rng.random() < 0.1:
-            torques[2] = 0.0  # yaw torque exactly zero
-        wrench = np.array([rng.uniform(0.0, 45.0), *torques])
-        mix(rows[(lo, hi)], wrench, forces)
-        want = mixers[(lo, hi)].mix(wrench)
-        np.testing.assert_allclose(forces, want, rtol=1e-9, atol=1e-9)
-        saturated += not ((want > lo) & (want < hi)).all()
-    assert saturated > m // 4  # premise: many rows take the priority path
-
-
-@pytest.mark.parametrize("layout", ["x", "+"])
-def test_airmode_mixer_equals_the_reference_mixer(layout: str) -> None:
-    """Random wrenches, collective demands and caps (infinite, above and below the
-    demand), finite and infinite rotor limits."""
-    params = VehicleParams(layout=layout)
-    rng = np.random.default_rng(12)
-    limits = [(0.0, 9.81), (0.5, 6.0), (-np.inf, np.inf)]
-    rows = {lim: _mixer_row(params, *lim) for lim in limits}
-    mixers = {lim: Mixer(params, thrust_min=lim[0], thrust_max=lim[1]) for lim in limits}
-    limited = 0
-    forces = np.empty(4)
-    for _ in range(1500):
-        lo, hi = limits[rng.integers(len(limits))]
-        torques = rng.standard_normal(3) * [2.0, 2.0, 0.3] * rng.choice([0.0, 0.1, 1.0, 5.0])
-        wrench = np.array([rng.uniform(-5.0, 45.0), *torques])
-        cap = float(rng.choice([np.inf, rng.uniform(0.0, 40.0)]))
-        kernel_mix_airmode(rows[(lo, hi)], wrench, cap, forces)
-        want = mixers[(lo, hi)].mix_airmode(wrench, cap)
-        np.testing.assert_allclose(forces, want, rtol=1e-9, atol=1e-9)
-        limited += not np.allclose(want, mixers[(lo, hi)].inverse @ wrench)
-    assert limited > 500  # premise: many rows take the priority path
-
-
-def test_pivot_functions_equal_the_reference() -> None:
-    """``controllers.kernel.takeoff`` against ``controllers.takeoff`` on random poses."""
+def test_pivot_geometry_on_random_poses() -> None:
+    """The rotation, the tilt of the body z axis, the turn between two attitudes and the
+    foot slide of a rigid shift, from SciPy's rotations and plain vector algebra."""
     rng = np.random.default_rng(13)
-    cfg = TakeoffConfig()
-    span, depth, radius = cfg.foot
-    signs = ((1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0))
-    mask = np.empty(4)
+    span, depth, radius = TakeoffConfig().foot
+    mask = np.ones(4)
     for _ in range(500):
         rest = np.concatenate([rng.normal(0, 1, 3), rng.normal(0, 0.3, 2), rng.uniform(-4, 4, 1)])
-        pose = rest + np.concatenate([rng.normal(0, 0.01, 3), rng.normal(0, 0.2, 3)])
-        r0, r1 = tuple(rest[3:]), tuple(pose[3:])
-        roll, pitch, yaw = r1
-        fraction, elapsed, duration = rng.uniform(-0.2, 1.2), rng.uniform(0, 1), rng.uniform(0.3, 1)
-        kt.pivot_feet(roll, pitch, span, depth, cfg.pair_tilt, mask)
-        feet = rt.pivot_feet(roll, pitch, cfg.foot, cfg.pair_tilt)
-        chosen = [
-            (sx * span, sy * span, -depth) for (sx, sy), k in zip(signs, mask, strict=True) if k
-        ]
-        assert tuple(chosen) == feet
-        rotation = kt.pivot_rotation(rest, roll, pitch, yaw)
-        slope, hold, mu = abs(rest[3]), rng.uniform(0.5, 1.0), rng.uniform(0.2, 1.2)
-        pairs = [
-            (kt.slope_angle(roll, pitch), rt.slope_angle(roll, pitch)),
-            (kt.rotation_zyx(*r1), rt.rotation_zyx(*r1)),
-            (kt.min_jerk(fraction), rt.min_jerk(fraction)),
-            (
-                kt.pivot_reference(*r0[:2], *r1[:2], elapsed, duration),
-                rt.pivot_reference(r0[:2], r1[:2], elapsed, duration),
-            ),
-            (
-                kt.foot_slip(rest, pose, mask, span, depth, radius),
-                rt.foot_slip(tuple(rest[:3]), r0, tuple(pose[:3]), r1, feet, radius),
-            ),
-            (rotation, rt.pivot_rotation(r0, r1)),
-            (
-                kt.pivot_collective_cap(slope, rotation, 19.6, mu, hold),
-                rt.pivot_collective_cap(slope, rotation, 19.6, mu, hold),
-            ),
-        ]
-        for got, want in pairs:
-            np.testing.assert_allclose(got, want, **TOL)
+        roll, pitch, yaw = rest[3:] + rng.normal(0, 0.2, 3)
+        r = _rotation(roll, pitch, yaw)
+        np.testing.assert_allclose(kt.rotation_zyx(roll, pitch, yaw), r, **TOL)
+        tilt = math.acos(min(1.0, r[2, 2]))
+        assert kt.slope_angle(roll, pitch) == pytest.approx(tilt, rel=1e-9, abs=1e-7)
+        turn = math.acos(min(1.0, float(_rotation(*rest[3:])[:, 2] @ r[:, 2])))
+        assert kt.pivot_rotation(rest, roll, pitch, yaw) == pytest.approx(turn, rel=1e-9, abs=1e-7)
+        shift = np.array([*rng.normal(0, 0.01, 3), 0.0, 0.0, 0.0])
+        slide = kt.foot_slip(rest, rest + shift, mask, span, depth, radius)
+        assert slide == pytest.approx(math.hypot(shift[0], shift[1]), rel=1e-9, abs=1e-12)
 
 
-def test_pivot_step_equals_the_reference() -> None:
+def test_min_jerk_ramp_and_pivot_reference() -> None:
+    """s = 10 u^3 - 15 u^4 + 6 u^5: from 0 to 1 at rest at both ends, symmetric about
+    u = 1/2, its derivatives the finite differences; the pivot reference runs it from
+    the resting to the level attitude over the ramp's duration."""
+    assert kt.min_jerk(0.0) == (0.0, 0.0, 0.0)
+    assert kt.min_jerk(1.0) == (1.0, 0.0, 0.0)
+    assert kt.min_jerk(-0.3) == (0.0, 0.0, 0.0) and kt.min_jerk(1.4) == (1.0, 0.0, 0.0)
+    h = 1e-6
+    for u in np.linspace(0.05, 0.95, 19):
+        s, ds, dds = kt.min_jerk(u)
+        assert s + kt.min_jerk(1.0 - u)[0] == pytest.approx(1.0)
+        assert ds == pytest.approx((kt.min_jerk(u + h)[0] - kt.min_jerk(u - h)[0]) / (2 * h))
+        assert dds == pytest.approx(
+            (kt.min_jerk(u + h)[1] - kt.min_jerk(u - h)[1]) / (2 * h), rel=1e-6, abs=1e-6
+        )
+    start, end, duration = (0.26, -0.05), (0.0, 0.02), 0.6
+    assert kt.pivot_reference(*start, *end, 0.0, duration) == pytest.approx(
+        (start[0], 0.0, 0.0, start[1], 0.0, 0.0)
+    )
+    assert kt.pivot_reference(*start, *end, duration, duration) == pytest.approx(
+        (end[0], 0.0, 0.0, end[1], 0.0, 0.0), abs=1e-12
+    )
+    mid = kt.pivot_reference(*start, *end, 0.3, duration)
+    assert mid[1] == pytest.approx(1.875 * (end[0] - start[0]) / duration)  # 30/16 at u = 1/2
+
+
+def _pivot_rule(elapsed, level_held, slip, vz, near, cfg: TakeoffConfig) -> Phase:
+    """The documented PIVOT rule (docs/slope_takeoff.md), written out for the test."""
+    if near and slip > cfg.slip_yield:
+        return Phase.SPOOLED
+    if slip > cfg.slip_limit:
+        return Phase.ABORTED_SLID
+    ramp_over = elapsed >= 0.5
+    settled = level_held >= cfg.pivot_settle
+    if ramp_over and settled:
+        if vz <= cfg.heave_rise_limit or level_held >= cfg.pivot_settle + cfg.heave_wait:
+            return Phase.SPOOLED
+        return Phase.PIVOT
+    if elapsed >= 0.5 + cfg.pivot_timeout:
+        return Phase.ABORTED_CANNOT_LEVEL
+    return Phase.PIVOT
+
+
+def test_pivot_step_follows_the_rule_on_random_samples() -> None:
     cfg = TakeoffConfig(mode="pivot")
     rng = np.random.default_rng(14)
     seen = set()
@@ -227,15 +207,7 @@ def test_pivot_step_equals_the_reference() -> None:
         elapsed, level_held = rng.uniform(0, 3), rng.choice([0.0, rng.uniform(0, 4)])
         slip, vz = rng.uniform(0, 0.005), rng.uniform(-0.1, 0.1)
         near = bool(rng.integers(2))
-        want = rt.pivot_step(
-            elapsed=elapsed,
-            duration=0.5,
-            level_held=level_held,
-            slip=slip,
-            vertical_velocity=vz,
-            takeoff=cfg,
-            near_level=near,
-        )
+        want = _pivot_rule(elapsed, level_held, slip, vz, near, cfg)
         got = kt.pivot_step(
             elapsed,
             0.5,
@@ -250,6 +222,6 @@ def test_pivot_step_equals_the_reference() -> None:
             near,
             cfg.slip_yield,
         )
-        assert got == float(want)
+        assert got == want
         seen.add(want)
     assert len(seen) == 4  # premise: every outcome

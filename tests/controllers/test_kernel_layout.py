@@ -15,9 +15,8 @@ import pytest
 from controllers.config import load_parameter_set
 from controllers.kernel import jit, layout
 from controllers.kernel.pack import pack, unset_fields
-from controllers.landing import LandingConfig
+from controllers.settings import LandingConfig, TakeoffConfig
 from controllers.spec import cascade_spec
-from controllers.takeoff import TakeoffConfig
 from controllers.vehicle import VehicleParams
 
 DT = 0.001

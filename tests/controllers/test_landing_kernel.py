@@ -1,21 +1,18 @@
-"""The compiled kernel against the scalar reference through the landing phases.
-
-Open loop, as ``test_compiled_cascade``: synthetic measurements and deck-tracked references
-drive one compiled batch (one world per controller) and one scalar
-``QuadrotorCascade`` per world through ``FLYING -> APPROACH -> DESCENT -> TOUCHDOWN ->
-LANDED`` (``controllers.landing``); forces and internals must agree at every sample to
-rtol = atol = 1e-9.
+"""The landing on a moving deck, compiled: the descent profile and the touchdown rule
+(``controllers.kernel.landing``), and the phases ``FLYING -> APPROACH -> DESCENT ->
+TOUCHDOWN -> LANDED`` of one compiled batch (one world per controller) driven open loop by
+synthetic measurements and deck-tracked references.
 """
 
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from controllers.config import load_parameter_set
-from controllers.interface import Measurement, Reference
 from controllers.kernel import build_compiled_controller
-from controllers.landing import LandingPhase
-from controllers.reference import build_reference_controller
+from controllers.kernel.landing import descent_profile, descent_ready, touchdown_lead
+from controllers.phase import Phase
 from controllers.settings import LandingConfig
 from controllers.vehicle import VehicleParams
 
@@ -33,7 +30,6 @@ LANDING = LandingConfig(
     wait_max=0.3,
     settle_time=0.3,
 )
-TOL = {"rtol": 1e-9, "atol": 1e-9}
 
 
 def _signals() -> tuple[np.ndarray, np.ndarray]:
@@ -67,47 +63,60 @@ def _signals() -> tuple[np.ndarray, np.ndarray]:
     return meas, ref
 
 
-def _objects(m: np.ndarray, r: np.ndarray) -> tuple[Measurement, Reference]:
-    measurement = Measurement(*(m[3 * j : 3 * j + 3].copy() for j in range(5)))
-    reference = Reference(
-        r[0:3].copy(), float(r[3]), velocity=r[4:7].copy(), yaw_rate=float(r[7]),
-        acceleration=r[8:11].copy(), yaw_accel=float(r[11]),
-    )  # fmt: skip
-    return measurement, reference
+def test_descent_profile_ramps_the_speed_then_holds_it_to_the_bottom() -> None:
+    """The height falls from ``top`` at a speed ramped up over ``ramp`` (rate and
+    acceleration the derivatives of the height), then at ``speed``, and stops at ``bottom``;
+    it passes ``top - approach_height`` at :func:`touchdown_lead`."""
+    top, bottom, speed, ramp, h = 1.2, 0.9, 0.4, 0.2, 1e-6
+    assert descent_profile(0.0, top, bottom, speed, ramp) == (top, 0.0, 0.0)
+    for t in (0.05, 0.1, 0.15, 0.3, 0.6):
+        height, rate, accel = descent_profile(t, top, bottom, speed, ramp)
+        up, down = (descent_profile(t + d, top, bottom, speed, ramp) for d in (h, -h))
+        assert rate == pytest.approx((up[0] - down[0]) / (2 * h), rel=1e-6)
+        assert accel == pytest.approx((up[1] - down[1]) / (2 * h), rel=1e-5, abs=1e-6)
+        assert bottom < height < top
+    assert descent_profile(0.3, top, bottom, speed, ramp)[1:] == (-speed, 0.0)
+    assert descent_profile(5.0, top, bottom, speed, ramp) == (bottom, 0.0, 0.0)
+    lead = touchdown_lead(0.2, speed, ramp)
+    assert descent_profile(lead, top, 0.0, speed, ramp)[0] == pytest.approx(top - 0.2)
 
 
-def test_landing_phases_equal_their_reference() -> None:
+def test_touchdown_rule_predicts_the_deck_rate() -> None:
+    """Quiet when the deck's vertical rate, extrapolated by its acceleration to the
+    touchdown, is within ``quiet_rate``: near a heave crest or trough."""
+    assert descent_ready(0.3, -1.0, 0.3, 0.05)  # 0.3 - 0.3 = 0 at touchdown
+    assert not descent_ready(0.3, 0.0, 0.3, 0.05)
+    assert not descent_ready(0.0, 1.0, 0.3, 0.05)
+
+
+def test_the_landing_phases_follow_in_order_and_land_with_idle_rotors() -> None:
     meas, ref = _signals()
     n = len(NAMES)
     params, tuned = VehicleParams(), load_parameter_set("tuned")
-    common = {"params": params, "parameter_set": tuned, "dt": DT, "thrust_max": 9.8}
     batch = build_compiled_controller(
-        NAMES, n_worlds=n, thrust_min=0.0, landing=LANDING, landing_offset=OFFSET,
-        rngs=[np.random.default_rng(i) for i in range(n)], **common,
+        NAMES, n_worlds=n, params=params, parameter_set=tuned, dt=DT, thrust_min=0.0,
+        thrust_max=9.8, landing=LANDING, landing_offset=OFFSET,
+        rngs=[np.random.default_rng(i) for i in range(n)],
     )  # fmt: skip
     batch_meas, batch_ref = np.repeat(meas[:, None], n, 1), np.repeat(ref[:, None], n, 1)
     batch.reset_packed(np.ascontiguousarray(batch_meas[0]), np.ascontiguousarray(batch_ref[0]))
-    got = np.empty((SAMPLES, n, 4 + len(batch.internal_names)))
+    column = batch.internal_names.index("phase")
+    forces = np.empty((SAMPLES, n, 4))
+    phase = np.empty((SAMPLES, n))
     for k in range(SAMPLES):
-        forces = batch.step(
+        forces[k] = batch.step(
             k * DT, np.ascontiguousarray(batch_meas[k]), np.ascontiguousarray(batch_ref[k])
         )
-        got[k, :, :4], got[k, :, 4:] = forces, batch.internals_view
+        phase[k] = batch.internals_view[:, column]
+    order = [Phase.FLYING, Phase.APPROACH, Phase.DESCENT, Phase.TOUCHDOWN, Phase.LANDED]
+    t = np.arange(SAMPLES) * DT
     for i, name in enumerate(NAMES):
-        scalar = build_reference_controller(
-            name, thrust_min=0.0, rng=np.random.default_rng(i), landing=LANDING,
-            landing_offset=OFFSET, **common,
-        )  # fmt: skip
-        columns = [4 + batch.internal_names.index(c) for c in scalar.internal_names]
-        scalar.reset(*_objects(meas[0], ref[0]))
-        want = np.empty((SAMPLES, 4 + len(scalar.internal_names)))
-        for k in range(SAMPLES):
-            want[k, :4] = scalar.update(k * DT, *_objects(meas[k], ref[k]))
-            want[k, 4:] = scalar.internals()
-        mine = got[:, i, [0, 1, 2, 3, *columns]]
-        bad = ~np.isclose(mine, want, **TOL)
-        assert not bad.any(), f"{name} differs first at sample {np.flatnonzero(bad.any(1))[0]}"
-        phase = want[:, 4 + scalar.internal_names.index("phase")]
-        assert set(phase) == {2.0, *(float(p) for p in LandingPhase)}, name
-        # premises: the settle pinned it (rotors at idle once LANDED)
-        assert np.allclose(want[phase == LandingPhase.LANDED, :4], 0.0)
+        changes = [phase[0, i], *phase[1:, i][np.diff(phase[:, i]) != 0]]
+        assert changes == order, name
+        assert t[phase[:, i] == Phase.APPROACH][0] == pytest.approx(LANDING.start, abs=DT)
+        touchdown = t[phase[:, i] == Phase.TOUCHDOWN]
+        assert touchdown[0] == pytest.approx(CONTACT, abs=0.05), name
+        landed = t[phase[:, i] == Phase.LANDED][0]
+        assert landed - touchdown[0] == pytest.approx(LANDING.settle_time, abs=2 * DT), name
+        assert np.all(forces[phase[:, i] == Phase.LANDED, i] == 0.0), name
+        assert forces[phase[:, i] == Phase.DESCENT, i].sum(axis=1).min() > 1.0, name

@@ -1,4 +1,9 @@
-"""PID channel: zero steady-state error, anti-windup, derivative filter (analytic checks)."""
+"""PID channel: zero steady-state error, anti-windup, derivative filter (analytic checks),
+as the kernel runs it (``controllers.kernel.channels.channel_update``).
+
+At sample k, e = r - y: ``u = clip(kp e + I + kd D, u_min, u_max)``, D the low-passed
+backward difference of -y, I integrated by forward Euler unless the applied output was
+limited and the error would wind it further."""
 
 from __future__ import annotations
 
@@ -7,13 +12,19 @@ import math
 import numpy as np
 import pytest
 
-from controllers.pid import PidChannel
+from controllers.settings import PidGains
+from tests.one_channel import OneChannel
 
 DT = 0.001
 
 
+def _pid(*, dt: float = DT, **gains: float) -> OneChannel:
+    """A PID channel of one compiled world with these :class:`PidGains`."""
+    return OneChannel(PidGains(**gains), dt)
+
+
 def double_integrator(
-    pid: PidChannel, reference: float, disturbance: float, seconds: float
+    pid: OneChannel, reference: float, disturbance: float, seconds: float
 ) -> tuple[np.ndarray, np.ndarray]:
     """y'' = u + d, exact zero-order-hold discretisation; returns (y, integral) per sample."""
     y = v = 0.0
@@ -25,13 +36,13 @@ def double_integrator(
         y += v * DT + 0.5 * a * DT * DT
         v += a * DT
         ys.append(y)
-        integrals.append(pid.internals()[1])
+        integrals.append(pid["integral"])
     return np.array(ys), np.array(integrals)
 
 
 def test_no_steady_state_error_under_constant_disturbance() -> None:
     w = 4.0  # rad/s: s^3 + kd s^2 + kp s + ki = (s + w)^3
-    pid = PidChannel(dt=DT, kp=3 * w * w, ki=w**3, kd=3 * w, derivative_tau=0.0)
+    pid = _pid(dt=DT, kp=3 * w * w, ki=w**3, kd=3 * w, derivative_tau=0.0)
     d = -2.5
     y, integral = double_integrator(pid, 1.0, d, 10.0)
     assert y[-1] == pytest.approx(1.0, abs=1e-4)
@@ -39,7 +50,7 @@ def test_no_steady_state_error_under_constant_disturbance() -> None:
     assert integral[-1] == pytest.approx(-d, rel=1e-3)
     # Premise: the disturbance really pushed the output off before the integral caught up.
     y_pd, _ = double_integrator(
-        PidChannel(dt=DT, kp=3 * w * w, ki=0.0, kd=3 * w, derivative_tau=0.0), 1.0, d, 10.0
+        _pid(dt=DT, kp=3 * w * w, ki=0.0, kd=3 * w, derivative_tau=0.0), 1.0, d, 10.0
     )
     assert y_pd[-1] == pytest.approx(1.0 + d / (3 * w * w), rel=1e-3)
 
@@ -60,14 +71,14 @@ class NaivePid:
         return min(max(u, -self.limit), self.limit)
 
 
-def overshoot(controller: PidChannel | NaivePid, reference: float) -> tuple[float, list]:
+def overshoot(controller: OneChannel | NaivePid, reference: float) -> tuple[float, list]:
     y = v = 0.0
     integrals = []
     for _ in range(round(15.0 / DT)):
         u = controller.update(reference, y)
         y += v * DT + 0.5 * u * DT * DT
         v += u * DT
-        integrals.append(controller.internals()[1] if isinstance(controller, PidChannel) else 0)
+        integrals.append(controller["integral"] if isinstance(controller, OneChannel) else 0)
         if y > reference and v < 0.0:
             return y - reference, integrals
     return math.nan, integrals
@@ -77,11 +88,11 @@ def test_conditional_integration_bounds_windup() -> None:
     w, limit, step = 2.0, 1.0, 5.0
     gains = {"kp": 3 * w * w, "ki": w**3, "kd": 3 * w}
     limits = {"derivative_tau": 0.0, "u_min": -limit, "u_max": limit}
-    pid = PidChannel(dt=DT, **limits, **gains)
+    pid = _pid(dt=DT, **limits, **gains)
     pid.reset(0.0, step)
     ours, integrals = overshoot(pid, step)
     naive, _ = overshoot(NaivePid(limit=limit, **gains), step)
-    pd = PidChannel(dt=DT, **limits, **(gains | {"ki": 0.0}))
+    pd = _pid(dt=DT, **limits, **(gains | {"ki": 0.0}))
     pd.reset(0.0, step)
     floor, _ = overshoot(pd, step)  # what saturation alone costs, with no integral at all
     # Premise: without anti-windup the saturated climb winds the integral up.
@@ -93,15 +104,15 @@ def test_conditional_integration_bounds_windup() -> None:
 
 
 def test_downstream_saturation_reported_by_apply_stops_integration() -> None:
-    pid = PidChannel(dt=DT, kp=1.0, ki=10.0, kd=0.0, derivative_tau=0.0)
+    pid = _pid(dt=DT, kp=1.0, ki=10.0, kd=0.0, derivative_tau=0.0)
     pid.reset(0.0, 1.0)
     for _ in range(100):
         u = pid.update(1.0, 0.0)
         pid.apply(0.5 * u)  # an actuator further down delivers only half
-    assert pid.internals()[1] == 0.0
+    assert pid["integral"] == 0.0
     for _ in range(100):
         pid.update(1.0, 0.0)  # no apply: the channel's own (unclipped) output was applied
-    assert pid.internals()[1] == pytest.approx(10.0 * 1.0 * 99 * DT)
+    assert pid["integral"] == pytest.approx(10.0 * 1.0 * 99 * DT)
 
 
 def test_derivative_filter_attenuates_noise_as_predicted() -> None:
@@ -110,7 +121,7 @@ def test_derivative_filter_attenuates_noise_as_predicted() -> None:
     noise = rng.normal(0.0, sigma, n)
 
     def derivative_variance(tau: float) -> float:
-        pid = PidChannel(dt=DT, kp=0.0, ki=0.0, kd=1.0, derivative_tau=tau)
+        pid = _pid(dt=DT, kp=0.0, ki=0.0, kd=1.0, derivative_tau=tau)
         pid.reset(noise[0], 0.0)
         out = np.array([pid.update(0.0, y) for y in noise[1:]])
         return float(out[100:].var())
@@ -123,14 +134,16 @@ def test_derivative_filter_attenuates_noise_as_predicted() -> None:
     assert filtered < 0.01 * raw
 
 
-def test_supplied_rate_replaces_the_difference() -> None:
-    pid = PidChannel(dt=DT, kp=0.0, ki=0.0, kd=2.0, derivative_tau=0.0)
+def test_reference_rate_feeds_the_derivative_term() -> None:
+    """The derivative term acts on the rate error: kd (r' - y'), y' from the difference."""
+    pid = _pid(kp=0.0, ki=0.0, kd=2.0, derivative_tau=0.0)
     pid.reset(0.0, 0.0)
-    assert pid.update(0.0, 5.0, ydot=0.25) == pytest.approx(-0.5)
+    assert pid.update(0.0, 0.0, rate=0.25) == pytest.approx(0.5)
+    assert pid.update(0.0, 1e-3, rate=0.25) == pytest.approx(2.0 * (0.25 - 1.0))
 
 
 def test_bad_arguments_are_refused() -> None:
     with pytest.raises(ValueError, match="dt"):
-        PidChannel(dt=0.0, kp=1.0, ki=0.0, kd=0.0, derivative_tau=0.0)
+        _pid(dt=0.0, kp=1.0, ki=0.0, kd=0.0, derivative_tau=0.0)
     with pytest.raises(ValueError, match="u_min"):
-        PidChannel(dt=DT, kp=1.0, ki=0.0, kd=0.0, derivative_tau=0.0, u_min=1.0, u_max=0.0)
+        _pid(kp=1.0, ki=0.0, kd=0.0, derivative_tau=0.0, u_min=1.0, u_max=0.0)

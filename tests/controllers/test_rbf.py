@@ -1,4 +1,5 @@
-"""The RBF-ADRC robust network (Qiao et al. 2022, Eqs. 14-17) and its online law."""
+"""The RBF-ADRC robust network (Qiao et al. 2022, Eqs. 14-17) and its online law: the
+kernel's ``controllers.kernel.rbf`` on a roll channel packed from its settings."""
 
 from __future__ import annotations
 
@@ -8,13 +9,43 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from controllers.rbf import RbfNetwork
-from controllers.settings import RbfConfig
+from controllers.kernel.rbf import network_reset, network_update, weight_norm
+from controllers.settings import AdrcGains, RbfConfig, initial_weights, load_weights
+from tests.one_channel import ROLL, OneChannel
 
 DT = 1e-3
 CONFIG = RbfConfig(
     output_scale=3.0, learning_rate=5.0, weight_bound=4.0, input_scale=(0.1, 1.0, 2.0), seed=11
 )
+GAINS = AdrcGains(kp=25.0, kd=10.0, b0=1.0, omega_o=30.0, r=0.0, h0=0.0, td=False)
+
+
+class Network:
+    """The roll channel's network of a one-world kernel, input gain sign from ``b0``."""
+
+    def __init__(self, config: RbfConfig, b0: float = 1.0) -> None:
+        self.channel = OneChannel(dataclasses.replace(GAINS, b0=b0), DT, network=config)
+        self.reset()
+
+    @property
+    def w_in(self) -> np.ndarray:
+        return self.channel.weights()[0]
+
+    @property
+    def w_out(self) -> np.ndarray:
+        return self.channel.weights()[1]
+
+    def reset(self) -> None:
+        network_reset(self.channel.s.ch[ROLL], self.channel.nets, 0)
+
+    def update(self, e1: float, e2: float, y1: float, error: float) -> float:
+        """Train on ``error`` with the previous activations, then u_robust for the inputs."""
+        ch = self.channel
+        return network_update(ch.p.ch[ROLL], ch.s.ch[ROLL], ch.nets, 0, e1, e2, y1, error)
+
+    @property
+    def weight_norm(self) -> float:
+        return weight_norm(self.channel.nets, 0)
 
 
 def _reference_output(w_in: np.ndarray, w_out: np.ndarray, x: np.ndarray) -> float:
@@ -27,23 +58,24 @@ def _reference_output(w_in: np.ndarray, w_out: np.ndarray, x: np.ndarray) -> flo
 
 
 def test_untrained_network_adds_nothing_and_seed_fixes_weights() -> None:
-    a, b = RbfNetwork(CONFIG, dt=DT, b0=1.0), RbfNetwork(CONFIG, dt=DT, b0=1.0)
-    other = RbfNetwork(dataclasses.replace(CONFIG, seed=12), dt=DT, b0=1.0)
+    a, b = Network(CONFIG), Network(CONFIG)
+    other = Network(dataclasses.replace(CONFIG, seed=12))
     assert a.update(0.3, -0.2, 1.0, 0.0) == 0.0
     np.testing.assert_array_equal(a.w_in, b.w_in)
+    np.testing.assert_array_equal(a.w_in, np.random.default_rng(11).uniform(-1, 1, (6, 3)))
     assert not np.array_equal(a.w_in, other.w_in)
     assert a.w_in.shape == (6, 3) and a.w_out.shape == (6,)
+    assert np.all(a.w_out == 0.0)
 
 
 def test_output_matches_tansig_formula() -> None:
-    net = RbfNetwork(dataclasses.replace(CONFIG, learning_rate=0.0), dt=DT, b0=1.0)
+    net = Network(dataclasses.replace(CONFIG, learning_rate=0.0))
     rng = np.random.default_rng(0)
     net.w_out[...] = rng.uniform(-2, 2, 6)
     for e1, e2, y1 in rng.normal(size=(20, 3)):
         x = np.array([e1, e2, y1]) / np.array(CONFIG.input_scale)
         expected = CONFIG.output_scale * _reference_output(net.w_in, net.w_out, x)
         assert net.update(e1, e2, y1, 0.0) == pytest.approx(expected, rel=1e-12, abs=1e-15)
-        assert net.output == pytest.approx(expected, rel=1e-12, abs=1e-15)
     norm = np.sqrt(np.sum(net.w_in**2) + np.sum(net.w_out**2))
     assert net.weight_norm == pytest.approx(norm)
 
@@ -64,7 +96,7 @@ def test_update_is_gradient_step_on_filtered_error(b0: float) -> None:
     # Delta w = eta dt sign(b0) (s / s1) d tanh(O)/dw at the previous inputs; the gradient is
     # checked against central finite differences of the reference forward pass.
     config = dataclasses.replace(CONFIG, learning_rate=1e-3, leakage=0.0)
-    net = RbfNetwork(config, dt=DT, b0=b0)
+    net = Network(config, b0=b0)
     rng = np.random.default_rng(5)
     net.w_out[...] = rng.uniform(-1, 1, 6)
     e1, e2, y1, s = 0.05, -0.3, 1.2, 0.08
@@ -80,10 +112,24 @@ def test_update_is_gradient_step_on_filtered_error(b0: float) -> None:
     assert np.max(np.abs(net.w_out - w_out)) > 0, "premise: the weights moved"
 
 
+def test_leakage_pulls_towards_the_initial_weights() -> None:
+    """With no error to train on, each weight moves to W0 by the factor 1 - eta dt lambda
+    per sample (sigma-modification about the initial weights, not about zero)."""
+    config = dataclasses.replace(CONFIG, learning_rate=100.0, leakage=0.5)
+    net = Network(config)
+    initial = net.w_in.copy()
+    net.w_in[...] = 2.0
+    net.update(0.1, 0.2, 0.3, 0.0)  # primes the activations, no training yet
+    for _ in range(10):
+        net.update(0.1, 0.2, 0.3, 0.0)
+    decay = (1.0 - config.learning_rate * DT * config.leakage) ** 10
+    np.testing.assert_allclose(net.w_in, initial + (2.0 - initial) * decay, rtol=1e-12)
+
+
 def test_weights_and_output_bounded_under_60_s_of_white_noise() -> None:
     rng = np.random.default_rng(2)
     config = dataclasses.replace(CONFIG, learning_rate=200.0, leakage=0.01)
-    net = RbfNetwork(config, dt=DT, b0=1.0)
+    net = Network(config)
     signals = rng.normal(scale=[0.5, 5.0, 3.0, 0.5], size=(60_000, 4))
     peak_output = peak_weight = 0.0
     for e1, e2, y1, s in signals:
@@ -96,34 +142,30 @@ def test_weights_and_output_bounded_under_60_s_of_white_noise() -> None:
 
 
 def test_reset_restores_initial_weights() -> None:
-    net = RbfNetwork(CONFIG, dt=DT, b0=1.0)
+    net = Network(CONFIG)
     initial = net.w_in.copy()
     for k in range(100):
         net.update(0.1, 0.0, 0.0, 0.1 * k)
     assert not np.array_equal(net.w_in, initial), "premise: training changed the weights"
-    net.reset()
+    net.channel.reset(0.0)
     np.testing.assert_array_equal(net.w_in, initial)
     np.testing.assert_array_equal(net.w_out, 0.0)
-    assert net.output == 0.0
+    assert net.update(0.3, -0.2, 1.0, 0.0) == 0.0
 
 
-def test_saved_weights_reload_identically(tmp_path: Path) -> None:
-    trained = RbfNetwork(CONFIG, dt=DT, b0=1.0)
+def test_a_weights_file_is_the_warm_start(tmp_path: Path) -> None:
+    trained = Network(CONFIG)
     for k in range(500):
         trained.update(0.1 * np.sin(0.01 * k), 0.2, 0.5, 0.1)
+    assert np.any(trained.w_out != 0.0), "premise: trained weights are not the defaults"
     path = tmp_path / "weights.npz"
-    trained.save(path)
-    warm = RbfNetwork(dataclasses.replace(CONFIG, weights_file=str(path), seed=99), dt=DT, b0=1.0)
+    np.savez(path, w_in=trained.w_in, w_out=trained.w_out)
+    warm = Network(dataclasses.replace(CONFIG, weights_file=str(path), seed=99))
     np.testing.assert_array_equal(warm.w_in, trained.w_in)
     np.testing.assert_array_equal(warm.w_out, trained.w_out)
-    assert np.any(warm.w_out != 0.0), "premise: trained weights are not the defaults"
-    # Same weights, same inputs: identical outputs (training disabled in both copies).
-    frozen = dataclasses.replace(CONFIG, learning_rate=0.0)
-    a, b = RbfNetwork(frozen, dt=DT, b0=1.0), RbfNetwork(frozen, dt=DT, b0=1.0)
-    a.load(path)
-    b.load(path)
-    assert a.update(0.1, 0.2, 0.3, 0.0) == b.update(0.1, 0.2, 0.3, 0.0) != 0.0
-    warm.reset()
+    for _ in range(50):
+        warm.update(0.1, 0.2, 0.3, 0.1)
+    warm.channel.reset(0.0)
     np.testing.assert_array_equal(warm.w_in, trained.w_in)
 
 
@@ -131,22 +173,22 @@ def test_corrupt_weights_file_is_refused(tmp_path: Path) -> None:
     path = tmp_path / "broken.npz"
     path.write_bytes(b"not a zip archive")
     with pytest.raises(ValueError, match=r"broken\.npz.*w_in of shape \(6, 3\)"):
-        RbfNetwork(dataclasses.replace(CONFIG, weights_file=str(path)), dt=DT, b0=1.0)
+        initial_weights(dataclasses.replace(CONFIG, weights_file=str(path)))
 
 
 def test_misshaped_weights_file_is_refused(tmp_path: Path) -> None:
     path = tmp_path / "wrong.npz"
     np.savez(path, w_in=np.zeros((5, 3)), w_out=np.zeros(5))
     with pytest.raises(ValueError, match=r"wrong\.npz.*\(5, 3\).*expected.*\(6, 3\).*\(6,\)"):
-        RbfNetwork(dataclasses.replace(CONFIG, weights_file=str(path)), dt=DT, b0=1.0)
+        initial_weights(dataclasses.replace(CONFIG, weights_file=str(path)))
     np.savez(path, w_in=np.zeros((6, 3)))
     with pytest.raises(ValueError, match=r"wrong\.npz: missing \['w_out'\]"):
-        RbfNetwork(CONFIG, dt=DT, b0=1.0).load(path)
+        load_weights(path, 6)
     np.savez(path, w_in=np.full((6, 3), 100.0), w_out=np.zeros(6))
     with pytest.raises(ValueError, match="weight_bound"):
-        RbfNetwork(CONFIG, dt=DT, b0=1.0).load(path)
+        initial_weights(dataclasses.replace(CONFIG, weights_file=str(path)))
     with pytest.raises(ValueError, match="does not exist"):
-        RbfNetwork(CONFIG, dt=DT, b0=1.0).load(tmp_path / "missing.npz")
+        load_weights(tmp_path / "missing.npz", 6)
 
 
 @pytest.mark.parametrize(

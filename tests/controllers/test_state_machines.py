@@ -46,7 +46,7 @@ STEPS: dict[Phase, frozenset[Phase]] = {
     P.ABORTED_SLID: frozenset(),
     P.ABORTED_CANNOT_LEVEL: frozenset(),
 }
-"""The documented transitions (``controllers.takeoff``, ``controllers.landing``)."""
+"""The documented transitions (``controllers.kernel.cascade``, ``controllers.kernel.landing``)."""
 NEXT: dict[Phase, frozenset[Phase]] = {
     p: frozenset({p}) | STEPS[p] | (STEPS[P.PIVOT] if p is P.IDLE else frozenset()) for p in Phase
 }

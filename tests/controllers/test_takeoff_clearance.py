@@ -1,6 +1,7 @@
 """The tuned take-off clearance keeps the uphill feet clear of a 15 deg deck while leveling.
 
-Geometry check, independent of the simulator (``controllers.takeoff``): the vehicle climbs
+Geometry check, independent of the simulator and of the kernel (``SPOOLED``,
+``controllers.kernel.cascade``): the vehicle climbs
 ``f * clearance`` (world z) from its resting attitude, which is the deck's, while its roll
 blends to ``(1 - f) * 15 deg``; rotating the body about the COM moves the uphill feet
 (``models/quadrotor.xml``) down. At every fraction ``f`` the uphill feet must stay above

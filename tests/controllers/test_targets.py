@@ -93,6 +93,33 @@ def test_tilt_compensation_is_bounded() -> None:
     assert t.collective == pytest.approx(9.8 / math.cos(0.5))
 
 
+def test_random_demands_floor_limit_and_point_the_thrust() -> None:
+    """Over random demands, floors, tilt limits and measured attitudes: the body z axis of
+    the targets is along the floored, tilt-limited demand, within max_tilt of vertical, and
+    the collective is that Hz over the floored cosine of the measured tilt."""
+    rng = np.random.default_rng(4)
+    limited = 0
+    for _ in range(1000):
+        hx, hy = rng.normal(0, 4, 2)
+        hz, yaw = rng.uniform(-3, 20), rng.uniform(-4, 4)
+        roll, pitch = rng.normal(0, 0.3, 2)
+        tilt, floor = rng.uniform(0.1, 1.4), rng.uniform(0.5, 3)
+        t = targets(hx, hy, hz, yaw, roll, pitch, max_tilt=tilt, min_vertical_accel=floor)
+        vertical = max(hz, floor)
+        horizontal = np.array([hx, hy])
+        bound = vertical * math.tan(tilt)
+        if np.linalg.norm(horizontal) > bound:
+            horizontal *= bound / np.linalg.norm(horizontal)
+            limited += 1
+        h = np.array([*horizontal, vertical])
+        body_z = rotation(t.roll, t.pitch, yaw)[:, 2]
+        np.testing.assert_allclose(body_z, h / np.linalg.norm(h), atol=1e-9)
+        assert math.acos(min(1.0, body_z[2])) <= tilt + 1e-9
+        cosine = max(math.cos(roll) * math.cos(pitch), math.cos(tilt))
+        assert t.collective == pytest.approx(vertical / cosine, rel=1e-12)
+    assert 100 < limited < 900  # premise: the tilt limit binds on some demands only
+
+
 def test_bad_limits_are_refused() -> None:
     good = {"dt": 1e-3, "max_tilt": 0.5, "min_vertical_accel": 1.0, "position_decimation": 1}
     check_cascade(**good)

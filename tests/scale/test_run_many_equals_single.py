@@ -16,7 +16,23 @@ from quadsim.disturbances import StepWrench
 from quadsim.sim.result import RunStatus
 from quadsim.sim.run import run
 from quadsim.sim.telemetry import TelemetryOptions
-from tests.sim.test_loop_equals_reference import assert_same_run
+
+
+def assert_same_run(got, want, rtol: float = 1e-9, atol: float = 1e-9) -> None:
+    """Equal statuses, reasons, end and lift-off times, rows; columns to ``rtol``/``atol``."""
+    assert (got.status, got.reason) == (want.status, want.reason)
+    assert got.end_time == want.end_time
+    assert got.liftoff_time == pytest.approx(want.liftoff_time, abs=1e-12)
+    assert got.recontacts == want.recontacts
+    assert got.telemetry.rows == want.telemetry.rows
+    assert got.telemetry.internal_names == want.telemetry.internal_names
+    a, b = got.telemetry.trimmed(), want.telemetry.trimmed()
+    assert a.keys() == b.keys()
+    for name in a:
+        if a[name].dtype == bool:
+            np.testing.assert_array_equal(a[name], b[name], err_msg=name)
+        else:
+            np.testing.assert_allclose(a[name], b[name], rtol=rtol, atol=atol, err_msg=name)
 
 
 def _load(name: str, *overrides: str):
