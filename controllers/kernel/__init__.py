@@ -8,7 +8,8 @@ and the PID baseline, written with ``numba.njit(cache=True)``:
   offset, attitude targets (Eqs. 10-12);
 * ``channels`` -- ADRC (with AP-ADRC adaptation, Eqs. 24-28) and PID channels;
 * ``rbf`` -- the robust network (Eqs. 14-17); ``mixer`` -- the priority mixer;
-* ``cascade`` -- the top-level ``step`` and ``reset`` kernels;
+* ``cascade`` -- the top-level ``step`` and ``reset`` kernels, the take-off ground phase;
+* ``pivot``, ``takeoff`` -- the slope pivot take-off; ``landing`` -- the deck landing;
 * ``pack`` -- per-world settings into the arrays; ``jit`` -- compilation and its cache;
 * ``compiled`` -- :class:`CompiledCascade` (N worlds), :class:`CompiledController` (one
   vehicle) and :func:`build_compiled_controller`.

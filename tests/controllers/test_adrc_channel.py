@@ -97,7 +97,7 @@ def test_importing_controllers_does_not_import_mujoco() -> None:
     subprocess.run([sys.executable, "-c", code], cwd=REPO, check=True)
 
 
-def test_first_sample_starts_from_the_measurement_and_apply_is_what_the_observer_sees() -> None:
+def test_first_sample_starts_from_the_measurement_and_apply_records_what_acted() -> None:
     gains = bandwidth_gains(5.0, 30.0, 2.0, r=50.0, h0=0.01)
     channel = OneChannel(gains, dt=0.01)
     channel.reset(0.5, 2.0)
