@@ -17,7 +17,7 @@ the rotor torque ``H2 = j (...)`` (a body-axis torque) entering directly: it is 
 small-angle model in which Euler-angle rates equal body rates (the Euler-rate map is the
 identity at phi = theta = 0). Its disturbances Xi (Eq. 38, "uncertain acceleration" on each
 channel) enter each line of Eq. (9) exactly where ``H_i`` does. The controller makes the
-same identification (``controllers/cascade.py``, step 4: ``tau = diag(p1, p2, p3) u``,
+same identification (``controllers/kernel/cascade.py``, step 4: ``tau = diag(p1, p2, p3) u``,
 applied about the body axes by the rotors). So the channel disturbance that is *matched* to
 the pitch channel's control, the one the pitch observer is built to estimate and cancel, is
 a torque about the body y axis: ``p2 Xi_theta``. It is also the only reading in which a
@@ -26,7 +26,7 @@ Wherever the two readings differ (tilted attitudes) the control and the body-axi
 disturbance go through the same Euler-rate map, so the observer sees both with the same
 input gain; under the Euler reading (below) the disturbance would leave the control's input
 direction by O(tilt). At level attitude, at *any* yaw, both readings coincide
-(``W(0, 0) = I``; yaw does not enter ``W``), and both differ from the old world-axis mapping:
+(``W(0, 0) = I``; yaw does not enter ``W``), and both differ from the world-axis mapping (``frame: world``):
 in ``scenarios/case3_attitude.yaml`` (yaw pi/4) the world-axis step (5, 5, 5) rad/s^2 reads
 (7.07, 0.0, 5.0) in body axes; the body-axis mapping gives (5, 5, 5).
 
@@ -73,7 +73,7 @@ __all__ = [
 ]
 
 FRAME_WORLD = 0
-"""Attitude-channel accelerations as torques about the world axes (the old mapping)."""
+"""Attitude-channel accelerations as torques about the world axes (``frame: world``)."""
 FRAME_BODY = 1
 """Attitude-channel accelerations as body angular accelerations (the default)."""
 FRAME_EULER = 2
