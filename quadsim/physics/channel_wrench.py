@@ -26,13 +26,13 @@ Wherever the two readings differ (tilted attitudes) the control and the body-axi
 disturbance go through the same Euler-rate map, so the observer sees both with the same
 input gain; under the Euler reading (below) the disturbance would leave the control's input
 direction by O(tilt). At level attitude, at *any* yaw, both readings coincide
-(``W(0, 0) = I``; yaw does not enter ``W``), and both differ from the world-axis mapping (``frame: world``):
-in ``scenarios/case3_attitude.yaml`` (yaw pi/4) the world-axis step (5, 5, 5) rad/s^2 reads
-(7.07, 0.0, 5.0) in body axes; the body-axis mapping gives (5, 5, 5).
+(``W(0, 0) = I``; yaw does not enter ``W``), and both differ from the world-axis mapping
+(``frame: world``): in ``scenarios/case3_attitude.yaml`` (yaw pi/4) the world-axis step
+(5, 5, 5) rad/s^2 reads (7.07, 0.0, 5.0) in body axes; the body-axis mapping gives (5, 5, 5).
 
 Other frames, for comparison and reproduction:
 
-* :data:`FRAME_WORLD`: the previous behaviour, ``tau_w = diag(p) alpha`` about the world
+* :data:`FRAME_WORLD`: ``tau_w = diag(p) alpha`` about the world
   axes (``quadsim.disturbances.base.acceleration_to_wrench``); correct only at yaw 0.
 * :data:`FRAME_EULER`: Z-Y-X Euler-angle accelerations ``(phi'', theta'', psi'')``. With
   ``omega_b = W(phi, theta) eta'`` (``quadsim.physics.conventions.euler_rates_to_body_rates``)
