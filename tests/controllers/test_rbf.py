@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from controllers.kernel.rbf import network_reset, network_update, weight_norm
+from controllers.kernel.rbf import network_reset, weight_norm
 from controllers.settings import AdrcGains, RbfConfig, initial_weights, load_weights
 from tests.one_channel import ROLL, OneChannel
 
@@ -40,8 +40,7 @@ class Network:
 
     def update(self, e1: float, e2: float, y1: float, error: float) -> float:
         """Train on ``error`` with the previous activations, then u_robust for the inputs."""
-        ch = self.channel
-        return network_update(ch.p.ch[ROLL], ch.s.ch[ROLL], ch.nets, 0, e1, e2, y1, error)
+        return self.channel.train(e1, e2, y1, error)
 
     @property
     def weight_norm(self) -> float:
