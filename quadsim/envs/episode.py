@@ -23,7 +23,14 @@ from quadsim.sim.loop import Loop
 from quadsim.sim.result import RunResult, RunStatus
 from quadsim.sim.telemetry import TelemetryOptions
 
-__all__ = ["TRACKING_BOUND", "TRACKING_MARGIN", "Episode", "thrust_max", "tracking_reward"]
+__all__ = [
+    "TRACKING_BOUND",
+    "TRACKING_MARGIN",
+    "Episode",
+    "thrust_max",
+    "tracking_reward",
+    "tracking_rewards",
+]
 
 TRACKING_BOUND = 0.05
 """m, position error with full reward."""
@@ -57,6 +64,16 @@ def tracking_reward(error: float) -> float:
     )
 
 
+def tracking_rewards(errors: np.ndarray) -> np.ndarray:
+    """:func:`tracking_reward` of each error (m) of ``errors``, as a new array."""
+    return np.asarray(
+        rewards.tolerance(
+            errors, bounds=(0.0, TRACKING_BOUND), margin=TRACKING_MARGIN, sigmoid="gaussian"
+        ),
+        dtype=float,
+    )
+
+
 class Episode:
     """One run of ``scenario`` advanced one control period at a time by :meth:`act`."""
 
@@ -71,7 +88,8 @@ class Episode:
         self._deck_qpos = np.array([model.joint(name).qposadr[0] for name in DECK_JOINTS])
         self._result: RunResult = self.loop.results()[0]
         self.reward = 0.0
-        """Reward of the last period done (:meth:`act`)."""
+        """Reward of the last period done (:meth:`act`, :meth:`repeat`)."""
+        self._errors = np.zeros(self.n_steps)
 
     @property
     def world(self) -> World:
@@ -128,6 +146,31 @@ class Episode:
         """m, distance of the true position from the reference at ``t_k``."""
         _, ref = self.observe()
         return float(np.linalg.norm(ref[0:3] - self.world.measure().position))
+
+    def repeat(self, forces: np.ndarray, count: int) -> float:
+        """Up to ``count`` control periods with the rotor ``forces`` (4,) N held (fewer
+        once the run has failed or timed out); the sum of their :meth:`act` rewards, in
+        order. The periods run in compiled calls (:meth:`quadsim.sim.loop.Loop.hold`),
+        a period that cannot (a table's last, a non-finite command) by :meth:`act`."""
+        command = np.asarray(forces, dtype=float).reshape(1, 4)
+        total = 0.0
+        left = count
+        while left > 0 and not (self.failed or self.timed_out):
+            done = self.loop.hold(self.k, command, min(left, self.n_steps - self.k), self._errors)
+            if done == 0:
+                total += self.act(forces)
+                left -= 1
+                continue
+            self.k += done
+            left -= done
+            self._result = self.loop.results()[0]
+            rewards = tracking_rewards(self._errors[:done])
+            if self.failed:
+                rewards[-1] = 0.0
+            for r in rewards.tolist():
+                total += r
+            self.reward = float(rewards[-1])
+        return total
 
     def act(self, forces: np.ndarray) -> float:
         """One control period with the rotor ``forces`` (4,) N; returns its reward

@@ -142,11 +142,7 @@ class DeckTakeoffEnv(gymnasium.Env):
         if ep.failed or ep.timed_out:
             raise RuntimeError("the episode has ended: call reset()")
         forces = self.forces(action)
-        reward = 0.0
-        for _ in range(self.action_repeat):
-            reward += ep.act(forces)
-            if ep.failed or ep.timed_out:
-                break
+        reward = ep.repeat(forces, self.action_repeat)
         terminated = ep.failed
         truncated = ep.timed_out and not terminated
         return self._observation(), reward, terminated, truncated, self._info()

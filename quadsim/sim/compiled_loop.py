@@ -14,6 +14,9 @@ world, a failure), leaving the rest of that period to the loop. It covers N = 1 
 ``MjData`` with the compiled cascade and the ground effect in the kernel
 (:attr:`quadsim.sim.plant.Plant.analytic`), faults or none; every other run takes the
 loop's Python path (``quadsim.sim.loop._compiled_arrays`` lists the cases).
+:func:`hold_periods` is the same period (:func:`_period`, shared) for an agent that holds
+its rotor command for several periods (the Gymnasium environments' action repeat): no
+controller, the next observation and its tracking error after each period.
 A MuJoCo *error* (not a warning) inside ``mj_step`` ends the process here instead of
 raising ``mujoco.FatalError``.
 
@@ -25,10 +28,12 @@ the controller kernel's cache folder (numba keys a cached function on its own fi
 from __future__ import annotations
 
 import ctypes
+import math
 from collections import namedtuple
 from pathlib import Path
 
 import mujoco
+import numpy as np
 from llvmlite import ir
 from numba import types
 from numba.core import config as numba_config
@@ -44,6 +49,7 @@ __all__ = [
     "NoiseRows",
     "Timing",
     "Warnings",
+    "hold_periods",
     "mj_step_address",
     "mj_step_at",
     "run_periods",
@@ -110,6 +116,49 @@ def _compiled(func):
     return cached_jit(_cache_dir(), func)
 
 
+def _compiled_internal(func):
+    return cached_jit(_cache_dir(), func, python=False)
+
+
+@_compiled_internal
+def _period(
+    k: int,
+    t: float,
+    kk: int,
+    timing: Timing,
+    step: MjStep,
+    warnings: Warnings,
+    commands: kernels.Commands,
+    observed: kernels.Observed,
+    mj: kernels.MjViews,
+    plant: kernels.PlantArrays,
+    recording: kernels.Recording,
+) -> int:
+    """Control period ``k`` (time ``t``, table period ``kk``) after its rotor ``commands``
+    are known: :func:`kernels.act`, then per physics step ``mj_step`` and
+    :func:`kernels.after_step`. Returns 0, ``1 | (act flags << 1)`` when
+    :func:`kernels.act` flagged the period (its physics not run) or 2 when its health
+    checks failed (the codes of :func:`run_periods`)."""
+    h, substeps = timing.h, timing.substeps
+    r = k // timing.every if k % timing.every == 0 else -1
+    out = kernels.act(k, t, kk, r, commands, observed, mj, plant, recording)
+    if out != 0:
+        return 1 | (out << 1)
+    envelope = k % timing.health_every == 0
+    for j in range(substeps):
+        mj_step_at(step.function, step.model, step.data)
+        last = j == substeps - 1
+        seen = warnings.none
+        if envelope and last:
+            warned = False
+            for w in range(warnings.number.shape[0]):
+                warned = warned or warnings.number[w] != 0
+            warnings.seen[0] = warned
+            seen = warnings.seen
+        out = kernels.after_step(j, last, t + j * h + h, kk, envelope, seen, mj, plant)
+    return 2 if out & 1 else 0
+
+
 @_compiled
 def run_periods(
     k0: int,
@@ -138,7 +187,7 @@ def run_periods(
     else code ``1 | (act flags << 1)`` when :func:`kernels.act` flagged period ``k`` (its
     physics not run) or 2 when period ``k``'s health checks failed.
     """
-    dt, h, substeps = timing.dt, timing.h, timing.substeps
+    dt = timing.dt
     P, S, F, forces, internals, recorded = controller
     faulted = False
     for i in range(faults.table.shape[0]):
@@ -160,22 +209,70 @@ def run_periods(
                 t, forces, applied, mj.actuator_force, faults.actuators, faults.table,
                 faults.held, faults.limits,
             )  # fmt: skip
-        r = k // timing.every if k % timing.every == 0 else -1
-        out = kernels.act(k, t, kk, r, commands, observed, mj, plant, recording)
-        if out != 0:
-            return k, 1 | (out << 1)
-        envelope = k % timing.health_every == 0
-        for j in range(substeps):
-            mj_step_at(step.function, step.model, step.data)
-            last = j == substeps - 1
-            seen = warnings.none
-            if envelope and last:
-                warned = False
-                for w in range(warnings.number.shape[0]):
-                    warned = warned or warnings.number[w] != 0
-                warnings.seen[0] = warned
-                seen = warnings.seen
-            out = kernels.after_step(j, last, t + j * h + h, kk, envelope, seen, mj, plant)
-        if out & 1:
-            return k, 2
+        code = _period(k, t, kk, timing, step, warnings, commands, observed, mj, plant, recording)
+        if code != 0:
+            return k, code
+    return k1 - 1, 0
+
+
+@_compiled
+def hold_periods(
+    k0: int,
+    k1: int,
+    kt: int,
+    timing: Timing,
+    noise: NoiseRows,
+    step: MjStep,
+    warnings: Warnings,
+    faults: fault_kernels.FaultArrays,
+    agent: tuple,
+    observed: kernels.Observed,
+    mj: kernels.MjViews,
+    plant: kernels.PlantArrays,
+    recording: kernels.Recording,
+    errors: np.ndarray,
+) -> tuple[int, int]:
+    """Control periods ``k0 .. k1 - 1`` (table chunk starting at period ``kt``) with an
+    agent's ``agent = (command, internals)`` held (rotor command (1, 4), the (1, 0)
+    internals recorded), period ``k0`` already observed.
+
+    Each period is :func:`_period` (after the actuator faults, as :func:`run_periods`),
+    then the observation of the next period (:func:`kernels.observe` with noise row
+    ``first + (k - k0) stride``, the sensor faults) and the distance of the true position
+    from its reference into ``errors[k - k0]``. Returns ``(k, code)``: the last period
+    run and :func:`_period`'s code (0: every period ran; 2: period ``k``'s health checks
+    failed, period ``k + 1`` observed, its error not written; else period ``k`` was
+    flagged by :func:`kernels.act`, nothing observed).
+    """
+    dt = timing.dt
+    faulted = False
+    for i in range(faults.table.shape[0]):
+        faulted = faulted or faults.table[i, 0, 0] != 0.0
+    command, internals = agent
+    applied = faults.forces if faulted else command
+    commands = kernels.Commands(command, applied, internals)
+    measured, truth, reference = observed.measured, observed.truth, observed.reference
+    for k in range(k0, k1):
+        kk = k - kt
+        t = k * dt
+        if faulted:
+            fault_kernels.actuate(
+                t, command, applied, mj.actuator_force, faults.actuators, faults.table,
+                faults.held, faults.limits,
+            )  # fmt: skip
+        code = _period(k, t, kk, timing, step, warnings, commands, observed, mj, plant, recording)
+        if code & 1:
+            return k, code
+        kernels.observe(
+            kk + 1, noise.first + (k - k0) * noise.stride, noise.samples, mj, plant, observed
+        )
+        if faulted:
+            fault_kernels.sense((k + 1) * dt, measured, faults.table, faults.last)
+        if code != 0:
+            return k, code
+        total = 0.0
+        for a in range(3):
+            d = reference[0, a] - truth[0, a]
+            total += d * d
+        errors[k - k0] = math.sqrt(total)
     return k1 - 1, 0

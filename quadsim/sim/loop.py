@@ -193,6 +193,37 @@ class Loop:
             self._stop(self.plant.failures(t), t)
         return last + 1
 
+    def hold(self, k: int, command: np.ndarray, count: int, errors: np.ndarray) -> int:
+        """Periods ``k`` up to ``k + count`` (exclusive) with an agent's rotor ``command``
+        (1, 4) held, in one compiled call (:meth:`Plant.hold_periods`): each as
+        :meth:`act`, then :meth:`observe` of the next period and the distance of its true
+        position from its reference into ``errors``. Returns the periods done: fewer at
+        the end of a table or noise chunk or at a failure (its error not written), 0 where
+        none could be run so (:meth:`act` then runs the period): a loop with a controller,
+        a plant not :attr:`Plant.compiled`, N > 1, a non-finite command."""
+        plant = self.plant
+        if self.controller is not None or not plant.compiled or plant.n != 1:
+            return 0
+        if not np.isfinite(command).all():
+            return 0
+        meas, ref = self.observe(k)
+        command = np.array(command, dtype=np.float64, order="C")  # writable, as the cascade's
+        found = plant.hold_periods(
+            k, k + count, self.sensors, (command, self._internals()), self.faults.arrays,
+            (self._truth, meas, ref), self.alive, self.periods, self.recorder, errors,
+        )  # fmt: skip
+        if found is None:
+            return 0
+        last, code = found
+        self._observed = last + 1
+        if code & 1:  # flagged in act (a stopped world): the period finishes as in act()
+            self._observed = -1
+            self._acted(last, code >> 1)
+        elif code:
+            t = last * plant.dt + plant.dt
+            self._stop(plant.failures(t), t)
+        return last + 1 - k
+
     def _bad_commands(self, t: float) -> None:
         """Stop the worlds the last :meth:`act` flagged for a non-finite command."""
         bad = self.plant.state.bad

@@ -407,20 +407,50 @@ class Plant:
         if self._bound is not t or self._alive is not alive:
             self._bind(t, alive, periods, recorder)
         noise, j, count, stride = sensors.samples(min(limit, t.k1) - k)
-        b = self.backend
         return compiled_loop.run_periods(
-            k, k + count, t.k0,
+            k, k + count, t.k0, *self._stepping(recorder, noise, j, stride), controller,
+            faults, self._observed_group(observed), self._mj, self._arrays, self._recording,
+        )  # fmt: skip
+
+    def hold_periods(
+        self,
+        k: int,
+        limit: int,
+        sensors: SensorBank,
+        agent: tuple[np.ndarray, np.ndarray],
+        faults: tuple,
+        observed: tuple[np.ndarray, np.ndarray, np.ndarray],
+        alive: np.ndarray,
+        periods: np.ndarray,
+        recorder: Recorder,
+        errors: np.ndarray,
+    ) -> tuple[int, int] | None:
+        """As :meth:`run_periods` with an agent's ``(command, internals)`` held instead of
+        the controller, period ``k`` observed already and every period followed by the
+        next one's observation and tracking error into ``errors``
+        (:func:`quadsim.sim.compiled_loop.hold_periods`); None if the next observation
+        is past the table chunk of period ``k`` (no period run)."""
+        t = self.load_tables(k)
+        limit = min(limit, t.k1 - 1) - k
+        if limit < 1:
+            return None
+        if self._bound is not t or self._alive is not alive:
+            self._bind(t, alive, periods, recorder)
+        noise, j, count, stride = sensors.samples(limit)
+        return compiled_loop.hold_periods(
+            k, k + count, t.k0, *self._stepping(recorder, noise, j, stride), faults, agent,
+            self._observed_group(observed), self._mj, self._arrays, self._recording, errors,
+        )  # fmt: skip
+
+    def _stepping(self, recorder: Recorder, noise: np.ndarray, j: int, stride: int) -> tuple:
+        """The compiled loops' ``Timing``, ``NoiseRows``, ``MjStep`` and ``Warnings``."""
+        b = self.backend
+        return (
             compiled_loop.Timing(self.dt, self.h, self.substeps, HEALTH_CHECK_EVERY,
                                  recorder.every),
             compiled_loop.NoiseRows(noise, j, stride),
             compiled_loop.MjStep(_MJ_STEP, b.model._address, b.data._address),
             compiled_loop.Warnings(b.data.warning.number, self._no_warning, self._warned),
-            controller,
-            faults,
-            self._observed_group(observed),
-            self._mj,
-            self._arrays,
-            self._recording,
         )  # fmt: skip
 
     def _bind(
