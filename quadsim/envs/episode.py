@@ -20,7 +20,7 @@ from quadsim.config.scenario import Scenario
 from quadsim.physics.from_scenario import thrust_limits
 from quadsim.physics.world import World
 from quadsim.sim.loop import Loop
-from quadsim.sim.result import RunResult, RunStatus
+from quadsim.sim.result import RunStatus
 from quadsim.sim.telemetry import TelemetryOptions
 
 __all__ = [
@@ -36,6 +36,9 @@ TRACKING_BOUND = 0.05
 """m, position error with full reward."""
 TRACKING_MARGIN = 1.0
 """m, distance beyond the bound at which the reward has fallen to 0.1."""
+
+_GAUSSIAN_SCALE = math.sqrt(-2.0 * math.log(0.1))
+"""``dm_control.utils.rewards.tolerance``'s Gaussian scale for ``value_at_margin = 0.1``."""
 
 _NO_TELEMETRY = TelemetryOptions(dtype="float32", internals=False, every=2**62)
 """An episode records one telemetry row (period 0): the agent has the state itself."""
@@ -65,13 +68,10 @@ def tracking_reward(error: float) -> float:
 
 
 def tracking_rewards(errors: np.ndarray) -> np.ndarray:
-    """:func:`tracking_reward` of each error (m) of ``errors``, as a new array."""
-    return np.asarray(
-        rewards.tolerance(
-            errors, bounds=(0.0, TRACKING_BOUND), margin=TRACKING_MARGIN, sigmoid="gaussian"
-        ),
-        dtype=float,
-    )
+    """:func:`tracking_reward` of each error (m) of ``errors`` (a new array): the same
+    Gaussian tolerance, in numpy (no per-call set-up)."""
+    d = (errors - TRACKING_BOUND) / TRACKING_MARGIN
+    return np.where(errors <= TRACKING_BOUND, 1.0, np.exp(-0.5 * (d * _GAUSSIAN_SCALE) ** 2))
 
 
 class Episode:
@@ -86,10 +86,10 @@ class Episode:
         self.dt = float(self.loop.plant.dt)
         model = self.world.model
         self._deck_qpos = np.array([model.joint(name).qposadr[0] for name in DECK_JOINTS])
-        self._result: RunResult = self.loop.results()[0]
         self.reward = 0.0
         """Reward of the last period done (:meth:`act`, :meth:`repeat`)."""
         self._errors = np.zeros(self.n_steps)
+        self._liftoff_time = self.loop.plant.liftoff_time  # a view of the plant's state
 
     @property
     def world(self) -> World:
@@ -106,17 +106,17 @@ class Episode:
     @property
     def status(self) -> RunStatus:
         """``ok`` unless the run stopped as ``diverged`` or ``crashed``."""
-        return self._result.status
+        return self.loop.status[0]
 
     @property
     def reason(self) -> str:
         """Why the run stopped early (quotes the limit crossed), or ``""``."""
-        return self._result.reason
+        return self.loop.reason[0]
 
     @property
     def lifted_off(self) -> bool:
         """Whether the lift-off detector has fired (``RunResult.liftoff_time``)."""
-        return self._result.liftoff_time is not None
+        return not math.isnan(self._liftoff_time[0])
 
     @property
     def failed(self) -> bool:
@@ -163,7 +163,6 @@ class Episode:
                 continue
             self.k += done
             left -= done
-            self._result = self.loop.results()[0]
             rewards = tracking_rewards(self._errors[:done])
             if self.failed:
                 rewards[-1] = 0.0
@@ -177,6 +176,5 @@ class Episode:
         (:func:`tracking_reward` at the period's end, 0 once the run has failed)."""
         self.loop.act(self.k, np.asarray(forces, dtype=float).reshape(1, 4))
         self.k += 1
-        self._result = self.loop.results()[0]
         self.reward = 0.0 if self.failed else tracking_reward(self.tracking_error())
         return self.reward

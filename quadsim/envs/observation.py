@@ -41,6 +41,9 @@ def size() -> int:
     return sum(n for _, n, _ in FIELDS)
 
 
+_SIZE = size()
+
+
 def bounds(scenario: Scenario) -> tuple[np.ndarray, np.ndarray]:
     """(low, high) float32 bounds of the observation vector for ``scenario``."""
     d = scenario.envelope.max_distance
@@ -70,17 +73,14 @@ def bounds(scenario: Scenario) -> tuple[np.ndarray, np.ndarray]:
 def observe(episode: Episode, thrust_max: float, low: np.ndarray, high: np.ndarray) -> np.ndarray:
     """The observation vector at the episode's ``t_k``, clipped into ``[low, high]``."""
     m, ref = episode.observe()
-    yaw_error = math.remainder(float(m[8] - ref[3]), math.tau)
-    values = np.concatenate(
-        [
-            m[0:3] - ref[0:3],
-            m[3:6] - ref[4:7],
-            [m[6], m[7], yaw_error],
-            m[12:15],
-            episode.rotor_forces() / thrust_max,
-            episode.deck_pose(),
-            [float(episode.lifted_off)],
-            [episode.k / episode.n_steps],
-        ]
-    )
-    return np.clip(values.astype(np.float32), low, high)
+    values = np.empty(_SIZE)
+    values[0:3] = m[0:3] - ref[0:3]
+    values[3:6] = m[3:6] - ref[4:7]
+    values[6:8] = m[6:8]
+    values[8] = math.remainder(float(m[8] - ref[3]), math.tau)
+    values[9:12] = m[12:15]
+    values[12:16] = episode.rotor_forces() / thrust_max
+    values[16:19] = episode.deck_pose()
+    values[19] = float(episode.lifted_off)
+    values[20] = episode.k / episode.n_steps
+    return np.minimum(np.maximum(values.astype(np.float32), low), high)

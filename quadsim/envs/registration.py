@@ -3,7 +3,9 @@ with Gymnasium installed.
 
 ``gymnasium.make(id, **kwargs)`` takes the keyword arguments of
 :class:`quadsim.envs.gym_env.DeckTakeoffEnv` (``scenario``, ``overrides``, ``seed``,
-``action_repeat``, ``envelope``, ``render_mode``, ``video``); ``gymnasium.make(
+``action_repeat``, ``envelope``, ``render_mode``, ``video``); ``gymnasium.make_vec(id,
+num_envs=N)`` makes :class:`quadsim.envs.vector_env.DeckTakeoffVectorEnv` (its vector
+entry point; ``threads`` besides those); ``gymnasium.make(
 "quadsim.envs:quadsim/Hover-v0")`` imports this package first. Gymnasium >= 1.0 has no
 entry-point plugin loading, so importing is the one way in.
 """
@@ -30,5 +32,6 @@ def register_envs() -> None:
         gymnasium.register(
             id=env_id,
             entry_point="quadsim.envs.gym_env:DeckTakeoffEnv",
+            vector_entry_point="quadsim.envs.vector_env:DeckTakeoffVectorEnv",
             kwargs={"scenario": scenario, "envelope": ENVELOPE},
         )

@@ -116,6 +116,10 @@ def _compiled(func):
     return cached_jit(_cache_dir(), func)
 
 
+def _compiled_nogil(func):
+    return cached_jit(_cache_dir(), func, nogil=True)
+
+
 def _compiled_internal(func):
     return cached_jit(_cache_dir(), func, python=False)
 
@@ -215,7 +219,7 @@ def run_periods(
     return k1 - 1, 0
 
 
-@_compiled
+@_compiled_nogil
 def hold_periods(
     k0: int,
     k1: int,
@@ -242,7 +246,8 @@ def hold_periods(
     from its reference into ``errors[k - k0]``. Returns ``(k, code)``: the last period
     run and :func:`_period`'s code (0: every period ran; 2: period ``k``'s health checks
     failed, period ``k + 1`` observed, its error not written; else period ``k`` was
-    flagged by :func:`kernels.act`, nothing observed).
+    flagged by :func:`kernels.act`, nothing observed). It releases the GIL, so that the
+    worlds of a vector environment step on several threads.
     """
     dt = timing.dt
     faulted = False

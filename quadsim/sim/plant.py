@@ -195,6 +195,8 @@ class Plant:
         self._alive: np.ndarray | None = None
         self._periods: np.ndarray | None = None
         self._recorder: Recorder | None = None
+        self._fixed: tuple | None = None
+        """The compiled loops' constant groups (:meth:`_stepping`)."""
 
     def _constants(self, model: mujoco.MjModel, models: list[mujoco.MjModel]) -> None:
         """Addresses (shared: one MjData layout) into :attr:`index`, per-world numbers into
@@ -443,15 +445,18 @@ class Plant:
         )  # fmt: skip
 
     def _stepping(self, recorder: Recorder, noise: np.ndarray, j: int, stride: int) -> tuple:
-        """The compiled loops' ``Timing``, ``NoiseRows``, ``MjStep`` and ``Warnings``."""
-        b = self.backend
-        return (
-            compiled_loop.Timing(self.dt, self.h, self.substeps, HEALTH_CHECK_EVERY,
-                                 recorder.every),
-            compiled_loop.NoiseRows(noise, j, stride),
-            compiled_loop.MjStep(_MJ_STEP, b.model._address, b.data._address),
-            compiled_loop.Warnings(b.data.warning.number, self._no_warning, self._warned),
-        )  # fmt: skip
+        """The compiled loops' ``Timing``, ``NoiseRows``, ``MjStep`` and ``Warnings`` (all
+        but the noise rows made once)."""
+        if self._fixed is None:
+            b = self.backend
+            self._fixed = (
+                compiled_loop.Timing(self.dt, self.h, self.substeps, HEALTH_CHECK_EVERY,
+                                     recorder.every),
+                compiled_loop.MjStep(_MJ_STEP, b.model._address, b.data._address),
+                compiled_loop.Warnings(b.data.warning.number, self._no_warning, self._warned),
+            )  # fmt: skip
+        timing, step, warnings = self._fixed
+        return timing, compiled_loop.NoiseRows(noise, j, stride), step, warnings
 
     def _bind(
         self,

@@ -1,0 +1,140 @@
+"""``python -m bench.envs``: the Gymnasium environments' speed, ratios measured in one process.
+
+* ``raw``: ``mj_step`` steps/s of the environment's own compiled model at hover thrust,
+  one ``nstep`` call (:func:`bench.run.raw_rates`);
+* ``single``: one ``gymnasium.make(env)`` (with Gymnasium's wrappers) stepped with small
+  random actions about hover, reset at each episode's end: agent steps/s and physics
+  steps/s, and the physics rate over ``raw`` (goal >= 0.6);
+* ``sync``: ``gymnasium.make_vec(..., vectorization_mode="sync")`` of ``--sync`` worlds;
+* ``vector``: the vector environment of ``--vector`` worlds
+  (``vectorization_mode="vector_entry_point"``): env-steps/s (agent steps of all worlds)
+  and its ratio to the single environment's agent steps/s (goal >= 1.6 on 2 cores).
+
+Each is timed ``--repeat`` times in turn (the best kept), so that the ratios of one run
+share the machine's load; the machine, its CPUs and ``os.getloadavg()`` are printed with
+them (``--json PATH`` writes them too).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import time
+from typing import Any
+
+import gymnasium
+import numpy as np
+
+import quadsim.envs  # noqa: F401  (registers the ids)
+from bench.run import raw_rates
+
+__all__ = ["main", "measure"]
+
+
+def _actions(rng: np.random.Generator, shape: tuple[int, ...]) -> np.ndarray:
+    return rng.normal(0.0, 0.05, shape).astype(np.float32)
+
+
+def _single(env_id: str, steps: int) -> float:
+    """Agent steps/s of one environment."""
+    env = gymnasium.make(env_id)
+    env.reset(seed=0)
+    actions = _actions(np.random.default_rng(0), (steps, 4))
+    t0 = time.perf_counter()
+    for a in actions:
+        _, _, terminated, truncated, _ = env.step(a)
+        if terminated or truncated:
+            env.reset()
+    wall = time.perf_counter() - t0
+    env.close()
+    return steps / wall
+
+
+def _vector(env_id: str, worlds: int, steps: int, mode: str) -> float:
+    """Env-steps/s (agent steps of every world) of a vector environment."""
+    env = gymnasium.make_vec(env_id, num_envs=worlds, vectorization_mode=mode)
+    env.reset(seed=0)
+    actions = _actions(np.random.default_rng(0), (steps, worlds, 4))
+    t0 = time.perf_counter()
+    for a in actions:
+        env.step(a)
+    wall = time.perf_counter() - t0
+    env.close()
+    return worlds * steps / wall
+
+
+def measure(
+    env_id: str, steps: int, sync: int, vector: int, vector_steps: int, repeat: int
+) -> dict[str, Any]:
+    """Every row of the module docstring, best of ``repeat`` rounds."""
+    probe = gymnasium.make(env_id).unwrapped
+    scenario = probe.scenario
+    per_step = probe.action_repeat * scenario.physics_steps_per_control
+    best: dict[str, float] = {"raw": 0.0, "single": 0.0, "sync": 0.0, "vector": 0.0}
+    for _ in range(repeat):
+        best["raw"] = max(best["raw"], raw_rates(scenario, steps * per_step)["nstep_call"])
+        best["single"] = max(best["single"], _single(env_id, steps))
+        best["sync"] = max(best["sync"], _vector(env_id, sync, max(1, steps // sync), "sync"))
+        best["vector"] = max(
+            best["vector"], _vector(env_id, vector, vector_steps, "vector_entry_point")
+        )
+    physics = best["single"] * per_step
+    return {
+        "env": env_id,
+        "machine": f"{platform.machine()} {platform.processor() or platform.system()}",
+        "cpus": len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else None,
+        "load_before": list(os.getloadavg()),
+        "raw_steps_per_s": best["raw"],
+        "single_agent_steps_per_s": best["single"],
+        "single_physics_steps_per_s": physics,
+        "single_over_raw": physics / best["raw"],
+        "sync_worlds": sync,
+        "sync_env_steps_per_s": best["sync"],
+        "vector_worlds": vector,
+        "vector_env_steps_per_s": best["vector"],
+        "vector_over_single": best["vector"] / best["single"],
+    }
+
+
+def format_table(r: dict[str, Any]) -> str:
+    """The rows of :func:`measure` as text."""
+    return "\n".join(
+        [
+            f"{r['env']} on {r['machine']}, {r['cpus']} CPUs, load {r['load_before']}",
+            f"{'raw mj_step (nstep call)':<34}{r['raw_steps_per_s']:>12,.0f} steps/s",
+            f"{'single env, agent steps':<34}{r['single_agent_steps_per_s']:>12,.0f} /s",
+            f"{'single env, physics steps':<34}{r['single_physics_steps_per_s']:>12,.0f} /s"
+            f"  {r['single_over_raw']:.3f} x raw (goal 0.6)",
+            f"{'sync vector env (' + str(r['sync_worlds']) + ')':<34}"
+            f"{r['sync_env_steps_per_s']:>12,.0f} env-steps/s",
+            f"{'vector env (' + str(r['vector_worlds']) + ')':<34}"
+            f"{r['vector_env_steps_per_s']:>12,.0f} env-steps/s"
+            f"  {r['vector_over_single']:.2f} x single (goal 1.6)",
+        ]
+    )
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m bench.envs", description=__doc__)
+    parser.add_argument("--env", default="quadsim/Hover-v0")
+    parser.add_argument("--steps", type=int, default=2000, help="single-env agent steps")
+    parser.add_argument("--sync", type=int, default=8)
+    parser.add_argument("--vector", type=int, default=64)
+    parser.add_argument("--vector-steps", type=int, default=100)
+    parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--json", default=None, help="write the results here")
+    args = parser.parse_args(argv)
+    r = measure(args.env, args.steps, args.sync, args.vector, args.vector_steps, args.repeat)
+    r["load_after"] = list(os.getloadavg())
+    print(format_table(r))
+    print(f"load after: {r['load_after']}")
+    if args.json:
+        with open(args.json, "w") as f:
+            json.dump(r, f, indent=2)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

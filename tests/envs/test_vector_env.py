@@ -1,0 +1,67 @@
+"""The vector environment: made by ``gymnasium.make_vec``, world ``i`` equal to a single
+environment seeded ``s + i`` with the same actions over several episodes (next-step
+autoreset included), spaces and info layout."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+gymnasium = pytest.importorskip("gymnasium")
+
+from gymnasium.vector import AutoresetMode  # noqa: E402
+
+import quadsim.envs  # noqa: E402, F401  (registers the ids)
+from quadsim.envs.vector_env import DeckTakeoffVectorEnv  # noqa: E402
+
+SHORT = {"overrides": ["duration=0.06"], "action_repeat": 5}
+
+
+@pytest.mark.parametrize("env_id", ["quadsim/Hover-v0", "quadsim/DeckTakeoff-v0"])
+def test_world_i_equals_a_single_env_seeded_s_plus_i(env_id: str) -> None:
+    n, seed, steps = 3, 7, 40
+    venv = gymnasium.make_vec(env_id, num_envs=n, vectorization_mode="vector_entry_point",
+                              threads=2, **SHORT)  # fmt: skip
+    assert isinstance(venv, DeckTakeoffVectorEnv)
+    assert venv.metadata["autoreset_mode"] == AutoresetMode.NEXT_STEP
+    rng = np.random.default_rng(4)
+    actions = rng.uniform(-0.6, 0.8, (steps, n, 4)).astype(np.float32)
+    actions[9, 1] = np.nan  # world 1 diverges, then resets
+    obs, _ = venv.reset(seed=seed)
+    rows = [[(obs[i], 0.0, False, False)] for i in range(n)]
+    for t in range(steps):
+        obs, rew, term, trunc, info = venv.step(actions[t])
+        assert obs.shape == (n, 21) and obs.dtype == np.float32 and "_time" in info
+        for i in range(n):
+            rows[i].append((obs[i], rew[i], term[i], trunc[i]))
+    for i in range(n):
+        env = gymnasium.make(env_id, **SHORT)
+        obs, _ = env.reset(seed=seed + i)
+        expected, ended, resets = [(obs, 0.0, False, False)], False, 0
+        for t in range(steps):
+            if ended:
+                obs, _ = env.reset()
+                expected.append((obs, 0.0, False, False))
+                ended, resets = False, resets + 1
+                continue
+            obs, r, te, tr, _ = env.step(actions[t, i])
+            expected.append((obs, r, te, tr))
+            ended = te or tr
+        assert resets >= 2  # 0.06 s episodes: 12 steps of 5 periods
+        for got, want in zip(rows[i], expected, strict=True):
+            np.testing.assert_allclose(got[0], want[0], rtol=0, atol=1e-9)
+            assert got[1] == pytest.approx(want[1], abs=1e-9)
+            assert (bool(got[2]), bool(got[3])) == (want[2], want[3])
+    venv.close()
+
+
+def test_seed_lists_spaces_and_a_single_thread() -> None:
+    venv = DeckTakeoffVectorEnv(2, "hover", threads=1, **SHORT)
+    assert venv.observation_space.shape == (2, 21) and venv.action_space.shape == (2, 4)
+    a, info = venv.reset(seed=[5, 9])
+    assert list(info["seed"]) == [5, 9] and info["_seed"].all()
+    b, _ = venv.reset(seed=5)
+    np.testing.assert_array_equal(a[0], b[0])
+    with pytest.raises(ValueError, match="actions must be"):
+        venv.step(np.zeros((3, 4)))
+    venv.close()
