@@ -11,6 +11,8 @@ stream     consumer
 0          sensor noise
 1          deck jitter phases and frequencies
 2          controller (e.g. RBF network initial weights)
+3          deck motion measurement noise (``quadsim.sim.tables``)
+4          domain randomisation of an environment's episode (``randomize:``)
 100 + i    the i-th entry of ``disturbances`` (0-based)
 =========  ================================================
 """
@@ -19,11 +21,12 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["CONTROLLER", "DECK", "SENSORS", "disturbance_stream", "stream"]
+__all__ = ["CONTROLLER", "DECK", "RANDOMIZE", "SENSORS", "disturbance_stream", "stream"]
 
 SENSORS = 0
 DECK = 1
 CONTROLLER = 2
+RANDOMIZE = 4
 
 
 def disturbance_stream(index: int) -> int:

@@ -22,6 +22,7 @@ import numpy as np
 
 from controllers.settings import LandingConfig
 from controllers.vehicle import Layout
+from quadsim.config import randomize
 from quadsim.config.aerodynamics import AerodynamicsSpec
 from quadsim.config.feet import model_feet
 from quadsim.config.reference import PIECES, channel_rate, channel_value
@@ -306,8 +307,14 @@ class Scenario:
     landing: LandingConfig | None = None
     """Land on the deck from ``landing.start`` (``controllers.landing``, docs/landing.md);
     needs ``reference.relative_to: deck_tracked``."""
+    randomize: dict[str, Any] | None = None
+    """Keys drawn per episode of the Gymnasium environments (:mod:`quadsim.config.randomize`:
+    ``{vehicle: {mass_scale: {uniform: [0.8, 1.2]}}}``, ``normal: {mean, std}``); a run
+    of the scenario itself flies the values written in it."""
 
     def __post_init__(self) -> None:
+        if self.randomize:
+            randomize.parse(self, self.randomize)
         if self.landing is not None:
             self._check_landing()
         if self.initial.on_deck and not self.deck.enabled:

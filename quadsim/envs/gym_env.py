@@ -14,6 +14,12 @@ non-finite action ends the episode as ``diverged`` (terminated), as in a run.
 Observation: the float32 vector of :mod:`quadsim.envs.observation`, always inside
 ``observation_space``.
 
+Domain randomisation: ``randomize`` (the scenario's ``randomize:`` entry by default, or
+``reset(options={"randomize": ...})`` from that episode on) draws scenario keys per
+episode from the episode's seed (:mod:`quadsim.config.randomize`, stream
+``quadsim.seeding.RANDOMIZE``); ``info["randomized"]`` holds the values drawn. Keys that
+fix the spaces or the step (:data:`FIXED_KEYS`) are refused.
+
 Seeds: ``reset(seed=s)`` runs the scenario with seed ``s`` (deck jitter, sensor and gust
 noise) and seeds ``np_random``; a later ``reset()`` draws the next episode's seed from
 ``np_random``, so a seed fixes the whole sequence of episodes. The first ``reset()``
@@ -30,15 +36,25 @@ import gymnasium
 import numpy as np
 from gymnasium import spaces
 
+from quadsim import seeding
+from quadsim.config import randomize
 from quadsim.config.scenario import Scenario
 from quadsim.envs import observation
 from quadsim.envs.episode import Episode, thrust_max
+from quadsim.errors import ConfigError
 from quadsim.sinks.video import VideoOptions
 
-__all__ = ["DEFAULT_ACTION_REPEAT", "DeckTakeoffEnv"]
+__all__ = ["DEFAULT_ACTION_REPEAT", "FIXED_KEYS", "DeckTakeoffEnv"]
 
 DEFAULT_ACTION_REPEAT = 10
 """Control periods per step: 10 ms steps at the packaged scenarios' 1 kHz control rate."""
+
+FIXED_KEYS = (
+    "duration", "seed", "physics", "controller", "envelope", "deck.height",
+    "vehicle.thrust_to_weight",
+)  # fmt: skip
+"""Key paths (and their sub-keys) an environment does not randomise: they set the
+observation bounds, the action mapping or the episode's length and step."""
 
 
 class DeckTakeoffEnv(gymnasium.Env):
@@ -62,6 +78,8 @@ class DeckTakeoffEnv(gymnasium.Env):
         None or ``"rgb_array"``.
     video:
         Frame size, camera angles and overlay of ``render()`` (default camera ``track``).
+    randomize:
+        The keys drawn per episode (a ``randomize:`` mapping), replacing the scenario's.
     """
 
     metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array"], "render_fps": 30}
@@ -76,6 +94,7 @@ class DeckTakeoffEnv(gymnasium.Env):
         envelope: tuple[float, float] | None = None,
         render_mode: str | None = None,
         video: VideoOptions | None = None,
+        randomize: dict[str, Any] | None = None,
     ):
         from quadsim.api import load
 
@@ -97,9 +116,21 @@ class DeckTakeoffEnv(gymnasium.Env):
         self.action_space = spaces.Box(-1.0, 1.0, shape=(4,), dtype=np.float32)
         self.observation_space = spaces.Box(self._low, self._high, dtype=np.float32)
         self.episode: Episode | None = None
+        self._drawn: dict[str, Any] = {}
+        """The values drawn for the current episode (``info["randomized"]``)."""
         self._seeded = False
         self._video = VideoOptions() if video is None else video
         self._renderer = None
+        self._randomize = self._checked_randomize(
+            self.scenario.randomize if randomize is None else randomize
+        )
+
+    def _checked_randomize(self, entry: dict[str, Any] | None) -> dict[str, Any] | None:
+        """``entry`` once checked against the scenario and :data:`FIXED_KEYS`."""
+        for path in randomize.parse(self.scenario, entry):
+            if any(path == k or path.startswith(k + ".") for k in FIXED_KEYS):
+                raise ConfigError(f"an environment does not randomise '{path}'", key="randomize")
+        return entry or None
 
     def forces(self, action: np.ndarray) -> np.ndarray:
         """(4,) N rotor commands of ``action`` (module docstring)."""
@@ -116,12 +147,15 @@ class DeckTakeoffEnv(gymnasium.Env):
 
     def _info(self) -> dict[str, Any]:
         ep = self._episode()
-        return {
+        info = {
             "time": ep.time,
             "status": str(ep.status),
             "reason": ep.reason,
             "seed": ep.scenario.seed,
         }
+        if self._drawn:
+            info["randomized"] = dict(self._drawn)
+        return info
 
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
@@ -134,7 +168,14 @@ class DeckTakeoffEnv(gymnasium.Env):
         else:
             episode_seed = self._first_seed
         self._seeded = True
-        self.episode = Episode(dataclasses.replace(self.scenario, seed=episode_seed))
+        if options and "randomize" in options:
+            self._randomize = self._checked_randomize(options["randomize"])
+        scenario = dataclasses.replace(self.scenario, seed=episode_seed, randomize=None)
+        self._drawn = {}
+        if self._randomize:
+            rng = seeding.stream(episode_seed, seeding.RANDOMIZE)
+            scenario, self._drawn = randomize.draw(scenario, self._randomize, rng)
+        self.episode = Episode(scenario)
         return self._observation(), self._info()
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
