@@ -8,7 +8,8 @@
 * ``sync``: ``gymnasium.make_vec(..., vectorization_mode="sync")`` of ``--sync`` worlds;
 * ``vector``: the vector environment of ``--vector`` worlds
   (``vectorization_mode="vector_entry_point"``): env-steps/s (agent steps of all worlds)
-  and its ratio to the single environment's agent steps/s (goal >= 1.6 on 2 cores).
+  and its ratio to the single environment's agent steps/s (goal >= 1.6 on 2 cores); NaN
+  for an id without a vector entry point.
 
 Each is timed ``--repeat`` times in turn (the best kept), so that the ratios of one run
 share the machine's load; the machine, its CPUs and ``os.getloadavg()`` are printed with
@@ -19,6 +20,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import platform
 import time
@@ -77,9 +79,11 @@ def measure(
         best["raw"] = max(best["raw"], raw_rates(scenario, steps * per_step)["nstep_call"])
         best["single"] = max(best["single"], _single(env_id, steps))
         best["sync"] = max(best["sync"], _vector(env_id, sync, max(1, steps // sync), "sync"))
-        best["vector"] = max(
-            best["vector"], _vector(env_id, vector, vector_steps, "vector_entry_point")
-        )
+        try:
+            rate = _vector(env_id, vector, vector_steps, "vector_entry_point")
+        except gymnasium.error.Error:  # an id without a vector entry point
+            rate = math.nan
+        best["vector"] = rate if math.isnan(rate) else max(best["vector"], rate)
     physics = best["single"] * per_step
     return {
         "env": env_id,

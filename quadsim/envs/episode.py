@@ -37,8 +37,9 @@ TRACKING_BOUND = 0.05
 TRACKING_MARGIN = 1.0
 """m, distance beyond the bound at which the reward has fallen to 0.1."""
 
-_GAUSSIAN_SCALE = math.sqrt(-2.0 * math.log(0.1))
-"""``dm_control.utils.rewards.tolerance``'s Gaussian scale for ``value_at_margin = 0.1``."""
+_SCALE = math.sqrt(-2.0 * math.log(0.1)) / TRACKING_MARGIN
+"""``dm_control.utils.rewards.tolerance``'s Gaussian scale (``value_at_margin = 0.1``) over
+the margin."""
 
 _NO_TELEMETRY = TelemetryOptions(dtype="float32", internals=False, every=2**62)
 """An episode records one telemetry row (period 0): the agent has the state itself."""
@@ -67,11 +68,13 @@ def tracking_reward(error: float) -> float:
     )
 
 
-def tracking_rewards(errors: np.ndarray) -> np.ndarray:
-    """:func:`tracking_reward` of each error (m) of ``errors`` (a new array): the same
-    Gaussian tolerance, in numpy (no per-call set-up)."""
-    d = (errors - TRACKING_BOUND) / TRACKING_MARGIN
-    return np.where(errors <= TRACKING_BOUND, 1.0, np.exp(-0.5 * (d * _GAUSSIAN_SCALE) ** 2))
+def tracking_rewards(errors: np.ndarray) -> list[float]:
+    """:func:`tracking_reward` of each error (m) of ``errors``: the same Gaussian tolerance
+    written out (the same to rounding, without its per-call set-up)."""
+    return [
+        1.0 if e <= TRACKING_BOUND else math.exp(-0.5 * ((e - TRACKING_BOUND) * _SCALE) ** 2)
+        for e in errors.tolist()
+    ]
 
 
 class Episode:
@@ -86,6 +89,7 @@ class Episode:
         self.dt = float(self.loop.plant.dt)
         model = self.world.model
         self._deck_qpos = np.array([model.joint(name).qposadr[0] for name in DECK_JOINTS])
+        self._qpos = self.world.data.qpos
         self.reward = 0.0
         """Reward of the last period done (:meth:`act`, :meth:`repeat`)."""
         self._errors = np.zeros(self.n_steps)
@@ -136,7 +140,7 @@ class Episode:
 
     def deck_pose(self) -> np.ndarray:
         """(3,) deck (heave m, roll rad, pitch rad) now, from its joints."""
-        return self.world.data.qpos[self._deck_qpos].copy()
+        return self._qpos[self._deck_qpos]  # fancy indexing: a new array
 
     def rotor_forces(self) -> np.ndarray:
         """(4,) N, thrust each rotor produced in the most recent physics step."""
@@ -166,9 +170,9 @@ class Episode:
             rewards = tracking_rewards(self._errors[:done])
             if self.failed:
                 rewards[-1] = 0.0
-            for r in rewards.tolist():
+            for r in rewards:
                 total += r
-            self.reward = float(rewards[-1])
+            self.reward = rewards[-1]
         return total
 
     def act(self, forces: np.ndarray) -> float:

@@ -123,9 +123,11 @@ class DeckTakeoffVectorEnv(VectorEnv):
         else:
             for _ in self._pool.map(self._step_worlds, self._chunks, [actions] * self.threads):
                 pass
-        infos: dict[str, Any] = {}
-        for i, info in enumerate(self._infos):
-            infos = self._add_info(infos, info, i)
+        infos = _stacked(self._infos)
+        if infos is None:  # worlds with different keys: Gymnasium's own, world by world
+            infos = {}
+            for i, info in enumerate(self._infos):
+                infos = self._add_info(infos, info, i)
         self._ended = self._terminated | self._truncated
         return (
             self._observations.copy(),
@@ -156,3 +158,29 @@ class DeckTakeoffVectorEnv(VectorEnv):
             self._pool = None
         for env in self.envs:
             env.close()
+
+
+def _stacked(infos: list[dict[str, Any]]) -> dict[str, Any] | None:
+    """What ``VectorEnv._add_info`` makes of ``infos`` (a value array and a ``_key`` mask
+    per key, nested dicts likewise), built key by key; None unless every info has the same
+    keys and every value is a bool, int, float, str or such a dict."""
+    keys = infos[0].keys()
+    out: dict[str, Any] = {}
+    for key in keys:
+        if any(info.keys() != keys for info in infos):
+            return None
+        values = [info[key] for info in infos]
+        kind = type(values[0])
+        if kind is dict:
+            array = _stacked(values)
+            if array is None:
+                return None
+        elif kind in (bool, int, float) and all(type(v) is kind for v in values):
+            array = np.array(values, dtype=kind)
+        elif kind is str:
+            array = np.empty(len(values), dtype=object)
+            array[:] = values
+        else:
+            return None
+        out[key], out[f"_{key}"] = array, np.ones(len(values), dtype=bool)
+    return out

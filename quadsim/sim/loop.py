@@ -117,6 +117,8 @@ class Loop:
         """The last command :func:`_kernel_array` passed as it is (read-only, C float64)."""
         self._running_until = int(self.plant.n_steps.max())
         self._compiled = _compiled_arrays(self)
+        self._held: tuple | None = None
+        """:meth:`hold`'s command buffer and fault arrays, made at its first call."""
         """The compiled cascade's arrays when :meth:`run` takes the compiled path."""
 
     @property
@@ -207,10 +209,13 @@ class Loop:
         if not np.isfinite(command).all():
             return 0
         meas, ref = self.observe(k)
-        command = np.array(command, dtype=np.float64, order="C")  # writable, as the cascade's
+        if self._held is None:  # the held command (writable, as the cascade's) and faults
+            self._held = (np.zeros((1, 4)), self._internals()), self.faults.arrays
+        agent, faults = self._held
+        agent[0][:] = command
         found = plant.hold_periods(
-            k, k + count, self.sensors, (command, self._internals()), self.faults.arrays,
-            (self._truth, meas, ref), self.alive, self.periods, self.recorder, errors,
+            k, k + count, self.sensors, agent, faults, (self._truth, meas, ref), self.alive,
+            self.periods, self.recorder, errors,
         )  # fmt: skip
         if found is None:
             return 0

@@ -65,3 +65,25 @@ def test_seed_lists_spaces_and_a_single_thread() -> None:
     with pytest.raises(ValueError, match="actions must be"):
         venv.step(np.zeros((3, 4)))
     venv.close()
+
+
+def test_step_infos_are_gymnasiums_layout() -> None:
+    entry = {"vehicle": {"mass_scale": {"uniform": [0.9, 1.1]}}}
+    venv = DeckTakeoffVectorEnv(3, "hover", randomize=entry, **SHORT)
+    venv.reset(seed=1)
+    info = venv.step(np.zeros((3, 4)))[4]
+    expected: dict = {}
+    for i, world in enumerate(venv._infos):
+        expected = venv._add_info(expected, world, i)
+
+    def same(a: dict, b: dict) -> None:
+        assert a.keys() == b.keys()
+        for key, value in a.items():
+            if isinstance(value, dict):
+                same(value, b[key])
+            else:
+                assert value.dtype == b[key].dtype and (value == b[key]).all()
+
+    same(info, expected)
+    assert info["randomized"]["vehicle.mass_scale"].shape == (3,)
+    venv.close()
