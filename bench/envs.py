@@ -8,8 +8,8 @@
 * ``sync``: ``gymnasium.make_vec(..., vectorization_mode="sync")`` of ``--sync`` worlds;
 * ``vector``: the vector environment of ``--vector`` worlds
   (``vectorization_mode="vector_entry_point"``): env-steps/s (agent steps of all worlds)
-  and its ratio to the single environment's agent steps/s (goal >= 1.6 on 2 cores); NaN
-  for an id without a vector entry point.
+  and its ratio to the single environment's agent steps/s (goal >= 1.6 on 2 cores), on
+  one thread and on ``--threads``; NaN for an id without a vector entry point.
 
 Each is timed ``--repeat`` times in turn (the best kept), so that the ratios of one run
 share the machine's load; the machine, its CPUs and ``os.getloadavg()`` are printed with
@@ -43,6 +43,9 @@ def _single(env_id: str, steps: int) -> float:
     """Agent steps/s of one environment."""
     env = gymnasium.make(env_id)
     env.reset(seed=0)
+    for _ in range(10):  # warm: kernels loaded, first tables made
+        env.step(np.zeros(4, dtype=np.float32))
+    env.reset(seed=0)
     actions = _actions(np.random.default_rng(0), (steps, 4))
     t0 = time.perf_counter()
     for a in actions:
@@ -54,10 +57,11 @@ def _single(env_id: str, steps: int) -> float:
     return steps / wall
 
 
-def _vector(env_id: str, worlds: int, steps: int, mode: str) -> float:
+def _vector(env_id: str, worlds: int, steps: int, mode: str, **kwargs: Any) -> float:
     """Env-steps/s (agent steps of every world) of a vector environment."""
-    env = gymnasium.make_vec(env_id, num_envs=worlds, vectorization_mode=mode)
+    env = gymnasium.make_vec(env_id, num_envs=worlds, vectorization_mode=mode, **kwargs)
     env.reset(seed=0)
+    env.step(np.zeros((worlds, 4), dtype=np.float32))
     actions = _actions(np.random.default_rng(0), (steps, worlds, 4))
     t0 = time.perf_counter()
     for a in actions:
@@ -68,22 +72,31 @@ def _vector(env_id: str, worlds: int, steps: int, mode: str) -> float:
 
 
 def measure(
-    env_id: str, steps: int, sync: int, vector: int, vector_steps: int, repeat: int
+    env_id: str,
+    steps: int,
+    sync: int,
+    vector: int,
+    vector_steps: int,
+    repeat: int,
+    threads: int = 2,
 ) -> dict[str, Any]:
     """Every row of the module docstring, best of ``repeat`` rounds."""
     probe = gymnasium.make(env_id).unwrapped
     scenario = probe.scenario
     per_step = probe.action_repeat * scenario.physics_steps_per_control
-    best: dict[str, float] = {"raw": 0.0, "single": 0.0, "sync": 0.0, "vector": 0.0}
+    best: dict[str, float] = {"raw": 0.0, "single": 0.0, "sync": 0.0, "vector": 0.0,
+                              "vector_threads": 0.0}  # fmt: skip
     for _ in range(repeat):
         best["raw"] = max(best["raw"], raw_rates(scenario, steps * per_step)["nstep_call"])
         best["single"] = max(best["single"], _single(env_id, steps))
         best["sync"] = max(best["sync"], _vector(env_id, sync, max(1, steps // sync), "sync"))
-        try:
-            rate = _vector(env_id, vector, vector_steps, "vector_entry_point")
-        except gymnasium.error.Error:  # an id without a vector entry point
-            rate = math.nan
-        best["vector"] = rate if math.isnan(rate) else max(best["vector"], rate)
+        for key, count in (("vector", 1), ("vector_threads", threads)):
+            try:
+                rate = _vector(env_id, vector, vector_steps, "vector_entry_point",
+                               threads=count)  # fmt: skip
+            except (gymnasium.error.Error, TypeError):  # no vector entry point
+                rate = math.nan
+            best[key] = rate if math.isnan(rate) else max(best[key], rate)
     physics = best["single"] * per_step
     return {
         "env": env_id,
@@ -99,6 +112,9 @@ def measure(
         "vector_worlds": vector,
         "vector_env_steps_per_s": best["vector"],
         "vector_over_single": best["vector"] / best["single"],
+        "threads": threads,
+        "vector_threads_env_steps_per_s": best["vector_threads"],
+        "vector_threads_over_single": best["vector_threads"] / best["single"],
     }
 
 
@@ -116,6 +132,9 @@ def format_table(r: dict[str, Any]) -> str:
             f"{'vector env (' + str(r['vector_worlds']) + ')':<34}"
             f"{r['vector_env_steps_per_s']:>12,.0f} env-steps/s"
             f"  {r['vector_over_single']:.2f} x single (goal 1.6)",
+            f"{'... on ' + str(r['threads']) + ' threads':<34}"
+            f"{r['vector_threads_env_steps_per_s']:>12,.0f} env-steps/s"
+            f"  {r['vector_threads_over_single']:.2f} x single",
         ]
     )
 
@@ -128,9 +147,12 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--vector", type=int, default=64)
     parser.add_argument("--vector-steps", type=int, default=100)
     parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--threads", type=int, default=2, help="the vector env's second row")
     parser.add_argument("--json", default=None, help="write the results here")
     args = parser.parse_args(argv)
-    r = measure(args.env, args.steps, args.sync, args.vector, args.vector_steps, args.repeat)
+    r = measure(
+        args.env, args.steps, args.sync, args.vector, args.vector_steps, args.repeat, args.threads
+    )
     r["load_after"] = list(os.getloadavg())
     print(format_table(r))
     print(f"load after: {r['load_after']}")

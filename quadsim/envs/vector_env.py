@@ -6,8 +6,8 @@
 of its own (its own ``MjData``, episode, seed stream and options), so it gives exactly what
 a single environment gives for the same seed and actions. One :meth:`~DeckTakeoffVectorEnv.step`
 runs every world's action repeat in compiled calls that release the GIL
-(:func:`quadsim.sim.compiled_loop.hold_periods`), spread over ``threads`` threads: the
-worlds' physics runs in parallel, their Python (action mapping, observation) in turn.
+(:func:`quadsim.sim.compiled_loop.hold_periods`), on ``threads`` threads (default 1): the
+worlds' physics can run in parallel, their Python (action mapping, observation) in turn.
 
 Each world runs on its own period counter: the N-world loop (:class:`quadsim.sim.loop.Loop`
 on ``mujoco.batch``) advances all its worlds through one period index and one time-table
@@ -44,6 +44,8 @@ class DeckTakeoffVectorEnv(VectorEnv):
         Worlds.
     threads:
         Threads that step them (0: the CPUs this process may use, at most ``num_envs``).
+        More than one pays only on idle cores: each world's compiled call hands the GIL
+        over twice, and on a loaded machine every handover can wait for the scheduler.
     scenario, overrides, seed, action_repeat, envelope:
         As :class:`quadsim.envs.gym_env.DeckTakeoffEnv`, the same for every world.
     """
@@ -58,7 +60,7 @@ class DeckTakeoffVectorEnv(VectorEnv):
         num_envs: int,
         scenario: str = "tilted_deck",
         *,
-        threads: int = 0,
+        threads: int = 1,
         overrides: tuple[str, ...] | list[str] = (),
         seed: int | None = None,
         action_repeat: int = DEFAULT_ACTION_REPEAT,
