@@ -117,9 +117,9 @@ class Loop:
         """The last command :func:`_kernel_array` passed as it is (read-only, C float64)."""
         self._running_until = int(self.plant.n_steps.max())
         self._compiled = _compiled_arrays(self)
+        """The compiled cascade's arrays when :meth:`run` takes the compiled path."""
         self._held: tuple | None = None
         """:meth:`hold`'s command buffer and fault arrays, made at its first call."""
-        """The compiled cascade's arrays when :meth:`run` takes the compiled path."""
 
     @property
     def compiled_path(self) -> bool:
