@@ -20,15 +20,26 @@ from quadsim.config.scenario import Scenario
 from quadsim.physics.from_scenario import thrust_limits
 from quadsim.physics.world import World
 from quadsim.sim.loop import Loop
-from quadsim.sim.result import RunResult, RunStatus
+from quadsim.sim.result import RunStatus
 from quadsim.sim.telemetry import TelemetryOptions
 
-__all__ = ["TRACKING_BOUND", "TRACKING_MARGIN", "Episode", "thrust_max", "tracking_reward"]
+__all__ = [
+    "TRACKING_BOUND",
+    "TRACKING_MARGIN",
+    "Episode",
+    "thrust_max",
+    "tracking_reward",
+    "tracking_rewards",
+]
 
 TRACKING_BOUND = 0.05
 """m, position error with full reward."""
 TRACKING_MARGIN = 1.0
 """m, distance beyond the bound at which the reward has fallen to 0.1."""
+
+_SCALE = math.sqrt(-2.0 * math.log(0.1)) / TRACKING_MARGIN
+"""``dm_control.utils.rewards.tolerance``'s Gaussian scale (``value_at_margin = 0.1``) over
+the margin."""
 
 _NO_TELEMETRY = TelemetryOptions(dtype="float32", internals=False, every=2**62)
 """An episode records one telemetry row (period 0): the agent has the state itself."""
@@ -57,6 +68,15 @@ def tracking_reward(error: float) -> float:
     )
 
 
+def tracking_rewards(errors: np.ndarray) -> list[float]:
+    """:func:`tracking_reward` of each error (m) of ``errors``: the same Gaussian tolerance
+    written out (the same to rounding, without its per-call set-up)."""
+    return [
+        1.0 if e <= TRACKING_BOUND else math.exp(-0.5 * ((e - TRACKING_BOUND) * _SCALE) ** 2)
+        for e in errors.tolist()
+    ]
+
+
 class Episode:
     """One run of ``scenario`` advanced one control period at a time by :meth:`act`."""
 
@@ -69,9 +89,11 @@ class Episode:
         self.dt = float(self.loop.plant.dt)
         model = self.world.model
         self._deck_qpos = np.array([model.joint(name).qposadr[0] for name in DECK_JOINTS])
-        self._result: RunResult = self.loop.results()[0]
+        self._qpos = self.world.data.qpos
         self.reward = 0.0
-        """Reward of the last period done (:meth:`act`)."""
+        """Reward of the last period done (:meth:`act`, :meth:`repeat`)."""
+        self._errors = np.zeros(self.n_steps)
+        self._liftoff_time = self.loop.plant.liftoff_time  # a view of the plant's state
 
     @property
     def world(self) -> World:
@@ -88,17 +110,17 @@ class Episode:
     @property
     def status(self) -> RunStatus:
         """``ok`` unless the run stopped as ``diverged`` or ``crashed``."""
-        return self._result.status
+        return self.loop.status[0]
 
     @property
     def reason(self) -> str:
         """Why the run stopped early (quotes the limit crossed), or ``""``."""
-        return self._result.reason
+        return self.loop.reason[0]
 
     @property
     def lifted_off(self) -> bool:
         """Whether the lift-off detector has fired (``RunResult.liftoff_time``)."""
-        return self._result.liftoff_time is not None
+        return not math.isnan(self._liftoff_time[0])
 
     @property
     def failed(self) -> bool:
@@ -118,7 +140,7 @@ class Episode:
 
     def deck_pose(self) -> np.ndarray:
         """(3,) deck (heave m, roll rad, pitch rad) now, from its joints."""
-        return self.world.data.qpos[self._deck_qpos].copy()
+        return self._qpos[self._deck_qpos]  # fancy indexing: a new array
 
     def rotor_forces(self) -> np.ndarray:
         """(4,) N, thrust each rotor produced in the most recent physics step."""
@@ -129,11 +151,34 @@ class Episode:
         _, ref = self.observe()
         return float(np.linalg.norm(ref[0:3] - self.world.measure().position))
 
+    def repeat(self, forces: np.ndarray, count: int) -> float:
+        """Up to ``count`` control periods with the rotor ``forces`` (4,) N held (fewer
+        once the run has failed or timed out); the sum of their :meth:`act` rewards, in
+        order. The periods run in compiled calls (:meth:`quadsim.sim.loop.Loop.hold`),
+        a period that cannot (a table's last, a non-finite command) by :meth:`act`."""
+        command = np.asarray(forces, dtype=float).reshape(1, 4)
+        total = 0.0
+        left = count
+        while left > 0 and not (self.failed or self.timed_out):
+            done = self.loop.hold(self.k, command, min(left, self.n_steps - self.k), self._errors)
+            if done == 0:
+                total += self.act(forces)
+                left -= 1
+                continue
+            self.k += done
+            left -= done
+            rewards = tracking_rewards(self._errors[:done])
+            if self.failed:
+                rewards[-1] = 0.0
+            for r in rewards:
+                total += r
+            self.reward = rewards[-1]
+        return total
+
     def act(self, forces: np.ndarray) -> float:
         """One control period with the rotor ``forces`` (4,) N; returns its reward
         (:func:`tracking_reward` at the period's end, 0 once the run has failed)."""
         self.loop.act(self.k, np.asarray(forces, dtype=float).reshape(1, 4))
         self.k += 1
-        self._result = self.loop.results()[0]
         self.reward = 0.0 if self.failed else tracking_reward(self.tracking_error())
         return self.reward
