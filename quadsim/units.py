@@ -11,7 +11,14 @@ z3 and the control u are accelerations in ``U/s^2``. Units are ASCII (``m/s^2``)
 
 from __future__ import annotations
 
-__all__ = ["CHANNEL_UNITS", "SIGNAL_UNITS", "internal_unit", "pretty"]
+__all__ = [
+    "CHANNEL_UNITS",
+    "SIGNAL_NAMES",
+    "SIGNAL_UNITS",
+    "channel_signal_label",
+    "internal_unit",
+    "pretty",
+]
 
 CHANNEL_UNITS: dict[str, str] = {
     "x": "m",
@@ -49,6 +56,38 @@ _OWN_UNITS: dict[str, str] = {
     "pitch_target": "rad",
     "phase": "",  # take-off / landing phase number
 }
+
+
+SIGNAL_NAMES: dict[str, str] = {
+    "v1": "v1 (TD reference)",
+    "v2": "v2 (TD rate)",
+    "z1": "z1 (output estimate)",
+    "z2": "z2 (rate estimate)",
+    "z3": "z3 (disturbance)",
+    "kp": "gain Kp",
+    "kd": "gain Kd",
+    "u": "control u",
+    "u_applied": "control applied",
+    "u_robust": "network output",
+    "w_norm": "network weight norm",
+    "error": "error",
+    "integral": "integral term",
+    "derivative": "derivative term",
+    "thrust": "collective thrust",
+    "roll_target": "roll target",
+    "pitch_target": "pitch target",
+    "phase": "flight phase",
+}
+"""Plain name of each channel signal and cascade internal, as figures write it."""
+
+
+def channel_signal_label(name: str) -> str:
+    """Plain name of the internal ``name`` (``"x.z3"`` -> ``"x: z3 (disturbance)"``); a name
+    this table does not know keeps its key."""
+    if name in SIGNAL_NAMES:
+        return SIGNAL_NAMES[name]
+    channel, _, signal = name.partition(".")
+    return f"{channel}: {SIGNAL_NAMES.get(signal, signal)}" if signal else name
 
 
 def internal_unit(name: str) -> str:

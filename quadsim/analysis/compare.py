@@ -117,11 +117,13 @@ def run_controller(
     return run([scenario])[0]
 
 
-def plot_run(result: RunResult, out_dir: Path) -> list[Path]:
-    """The single-run figures of :mod:`quadsim.analysis.plots` into ``out_dir``; the paths."""
+def plot_run(result: RunResult, out_dir: Path, *, progress: bool = False) -> list[Path]:
+    """The single-run figures of :mod:`quadsim.analysis.plots` into ``out_dir``; the paths.
+    ``progress``: a bar over the figures on stderr."""
     from quadsim.analysis.plots import plot_runs
 
-    return plot_runs([(result.controller_name, result.telemetry)], result.scenario, out_dir)
+    runs = [(result.controller_name, result.telemetry)]
+    return plot_runs(runs, result.scenario, out_dir, progress=progress)
 
 
 def run_metrics(result: RunResult) -> dict[str, Any]:
@@ -140,9 +142,10 @@ def run_outputs(
     *,
     plots: bool = True,
     metrics: dict[str, Any] | None = None,
+    progress: bool = False,
 ) -> list[str]:
     """Write ``metrics.json`` (``metrics``, by default :func:`run_metrics`) and (``plots``)
-    the single-run figures into the run folder.
+    the single-run figures into the run folder (``progress``: a bar over them).
 
     Returns the file names written (for the summary line).
     """
@@ -153,7 +156,7 @@ def run_outputs(
     write_metrics(run_metrics(result) if metrics is None else metrics, out_dir / "metrics.json")
     if not plots:
         return ["metrics.json"]
-    figures = plot_run(result, out_dir / "plots")
+    figures = plot_run(result, out_dir / "plots", progress=progress)
     return ["metrics.json", f"plots/ ({len(figures)} PNG)"]
 
 
@@ -164,6 +167,7 @@ def record_run(
     *,
     plots: bool = True,
     metrics: dict[str, Any] | None = None,
+    progress: bool = False,
 ) -> list[str]:
     """A run folder's outputs but the marker: ``telemetry.npz``, ``run.json``, then
     :func:`run_outputs` (with ``metrics``); the caller seals the folder after any further
@@ -171,7 +175,7 @@ def record_run(
     from quadsim.sinks.outputs import write_run
 
     write_run(result, document, out_dir, complete=False)
-    return run_outputs(result, out_dir, plots=plots, metrics=metrics)
+    return run_outputs(result, out_dir, plots=plots, metrics=metrics, progress=progress)
 
 
 def _value(x: Any) -> float | None:
@@ -371,7 +375,8 @@ def compare(
     _write_csv(out_dir / "comparison.csv", metrics)
     files = [out_dir / "comparison.md", out_dir / "comparison.csv"]
     if plots:
-        files += plot_runs([(c, r.telemetry) for c, r in results.items()], scenario, out_dir)
+        overlaid = [(c, r.telemetry) for c, r in results.items()]
+        files += plot_runs(overlaid, scenario, out_dir, progress=progress)
     return Comparison(scenario, results, metrics, run_dirs, text, tuple(files))
 
 
@@ -420,6 +425,7 @@ def add_compare_command(sub: argparse._SubParsersAction) -> None:
 def run_compare(args: argparse.Namespace) -> int:
     """Run ``quadsim compare``; prints the table; exit 0 if every run finished ``ok``."""
     from quadsim.sinks.outputs import default_run_dir
+    from quadsim.sinks.progress import wanted
 
     overrides = list(args.set)
     for key, value in (
@@ -450,7 +456,7 @@ def run_compare(args: argparse.Namespace) -> int:
         out_dir=out,
         plots=not args.no_plots,
         overwrite=args.overwrite,
-        progress=not args.quiet,
+        progress=wanted(args.quiet),
     )
     print(result.markdown)
     figures = len(result.files) - 2

@@ -21,13 +21,19 @@ line style (:func:`_style`), so runs with equal curves stay visible on top of ea
 references and targets are wide translucent bands under the thin flown lines. On a deck
 take-off the ground phase (rotors idle, no attitude control, ``controllers/takeoff.py``) is
 shaded grey and no attitude target is drawn there, since the controller has none.
-matplotlib is imported lazily (this module is imported by the CLI).
+
+Axis labels come from :mod:`quadsim.units` (names and units); the margins are fixed in
+inches (no layout solver), and :func:`plot_runs` draws half of the figures in a second,
+forked process where it can. matplotlib is imported lazily (this module is imported by
+the CLI).
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+import multiprocessing
+from collections.abc import Callable, Sequence
+from concurrent.futures import Future, ProcessPoolExecutor
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -36,7 +42,7 @@ import numpy as np
 from controllers.phase import Phase
 from quadsim.analysis.metrics import channel_errors
 from quadsim.analysis.score import run_windows
-from quadsim.units import internal_unit, pretty
+from quadsim.units import channel_signal_label, internal_unit, pretty
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -72,6 +78,12 @@ _MIN_HEIGHT = 4.2
 """in, smallest figure height (a one-panel figure is not a strip)."""
 _BAND = {"lw": 3.2, "alpha": 0.3, "solid_capstyle": "butt"}
 """Line style of references and targets: a wide translucent band."""
+_MARGINS = {"left": 1.2, "right": 0.25, "top": 0.55, "bottom": 0.55}
+"""in, figure margins around the panels: y labels, title, x label (no layout solver)."""
+_PANEL_GAP = 0.3
+"""in, vertical gap between two time panels (titled panels get more)."""
+_PNG = {"compress_level": 3}
+"""PNG encoder options: a little larger files, a third of the encoding time."""
 
 
 def _pyplot():
@@ -95,10 +107,22 @@ def _shade(ax: Axes, windows: Sequence[tuple[float, float]]) -> None:
         )
 
 
+def _place(fig: Figure, gap: float = _PANEL_GAP, **inches: float) -> None:
+    """Fixed margins (:data:`_MARGINS`, or ``inches`` of them) instead of ``tight_layout``."""
+    width, height = fig.get_size_inches()
+    m = _MARGINS | inches
+    fig.subplots_adjust(
+        left=m["left"] / width,
+        right=1.0 - m["right"] / width,
+        top=1.0 - m["top"] / height,
+        bottom=m["bottom"] / height,
+        hspace=gap / max(_PANEL_HEIGHT - gap, 0.5),
+    )
+
+
 def _finish(fig: Figure, path: Path, title: str) -> Path:
     fig.suptitle(title, fontsize=12)
-    fig.tight_layout()
-    fig.savefig(path, dpi=_DPI)
+    fig.savefig(path, dpi=_DPI, pil_kwargs=_PNG)
     _pyplot().close(fig)
     return path
 
@@ -111,12 +135,26 @@ def _time_grid(plt, rows: int, title_rows: Sequence[str], ylabel: Sequence[str])
         ax.set_ylabel(f"{name} [{unit}]")
         ax.grid(alpha=0.3)
     axes[-1].set_xlabel("time t [s]")
+    _place(fig)
     return fig, axes
 
 
-def _legend(ax: Axes) -> None:
+def _legend(ax: Axes, *, outside: bool = False) -> None:
+    """The panel's legend where it covers the fewest data points (``loc="best"``), or
+    ``outside``: in one row above the panel, clear of every line."""
     handles, _labels = ax.get_legend_handles_labels()
-    if handles:
+    if not handles:
+        return
+    if outside:
+        ax.legend(
+            fontsize=8,
+            loc="lower left",
+            bbox_to_anchor=(0.0, 1.01),
+            ncol=len(handles),
+            frameon=False,
+            borderaxespad=0.0,
+        )
+    else:
         ax.legend(fontsize=8, loc="best", ncol=min(4, len(handles)))
 
 
@@ -136,11 +174,34 @@ def ground_phase(tel: Telemetry) -> np.ndarray:
     return np.round(tel.internal("phase")) == Phase.IDLE
 
 
-def _shade_ground(ax: Axes, tel: Telemetry) -> None:
+def _shade_ground(ax: Axes, tel: Telemetry, label: str = "on deck, rotors idle") -> None:
     idle = ground_phase(tel)
     if idle.any():
         end = float(tel["time"][np.flatnonzero(idle)[-1]])
-        ax.axvspan(0.0, end, color="0.5", alpha=0.15, lw=0, label="on deck, rotors idle")
+        ax.axvspan(0.0, end, color="0.5", alpha=0.15, lw=0, label=label)
+
+
+def observer_reset(tel: Telemetry, channel: str) -> np.ndarray:
+    """(rows,) bool: rows where the take-off re-initialises ``channel``'s observer every
+    sample (z3 = 0): on the deck with the rotors idle, and for x, y, z also while pivoting
+    on the uphill feet (``controllers/kernel/pivot.py``)."""
+    if "phase" not in tel.internal_names:
+        return np.zeros(len(tel["time"]), dtype=bool)
+    phase = np.round(tel.internal("phase"))
+    reset = phase == Phase.IDLE
+    if channel in _AXES:
+        reset |= phase == Phase.PIVOT
+    return reset
+
+
+def _spans(time: np.ndarray, mask: np.ndarray) -> list[tuple[float, float]]:
+    """(start, end) s of each run of true rows of ``mask``."""
+    edges = np.flatnonzero(np.diff(np.concatenate([[0], mask.astype(np.int8), [0]])))
+    last = len(time) - 1
+    return [
+        (float(time[a]), float(time[min(b, last)]))
+        for a, b in zip(edges[::2], edges[1::2], strict=True)
+    ]
 
 
 def _equal_axes(ax, points: np.ndarray) -> None:
@@ -174,7 +235,8 @@ def fig5_trajectory(runs: Sequence[Run], path: Path, title: str) -> Path:
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
     ax.set_zlabel("z [m]")
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=8, loc="upper left")
+    fig.subplots_adjust(left=0.0, right=0.86, bottom=0.04, top=0.93)
     return _finish(fig, path, title)
 
 
@@ -221,7 +283,7 @@ def tracking_error(runs: Sequence[Run], path: Path, title: str, windows) -> Path
     """Reference minus output on all six channels (m, deg)."""
     plt = _pyplot()
     units = ("m",) * 3 + ("deg",) * 3
-    names = [f"e_{c}" for c in _AXES + _ANGLES]
+    names = [f"{c} error" for c in _AXES + _ANGLES]
     fig, axes = _time_grid(plt, 6, names, units)
     for ax, ch in zip(axes, _AXES + _ANGLES, strict=True):
         _shade(ax, windows)
@@ -256,14 +318,29 @@ def observer_z3(
         return None
     plt = _pyplot()
     units = [pretty(internal_unit(f"{c}.z3")) for c in _AXES + _ANGLES]
-    fig, axes = _time_grid(plt, 6, [f"{c}: z3" for c in _AXES + _ANGLES], units)
-    truth = injected_acceleration(runs[0][1], mass, inertia)
+    names = [channel_signal_label(f"{c}.z3") for c in _AXES + _ANGLES]
+    fig, axes = _time_grid(plt, 6, names, units)
+    tel0 = runs[0][1]
+    truth = injected_acceleration(tel0, mass, inertia)
     for j, (ax, ch) in enumerate(zip(axes, _AXES + _ANGLES, strict=True)):
         _shade(ax, windows)
-        ax.plot(runs[0][1]["time"], truth[:, j], color="k", label="injected", **_BAND)
+        for k, (start, end) in enumerate(_spans(tel0["time"], observer_reset(tel0, ch))):
+            label = "on the deck: observer re-initialised, z3 = 0" if k == 0 else None
+            ax.axvspan(start, end, color="0.5", alpha=0.15, lw=0, label=label)
+        ax.plot(tel0["time"], truth[:, j], color="k", label="injected", **_BAND)
         for (label, tel), style in zip(runs, _styles(runs), strict=True):
             if f"{ch}.z3" in tel.internal_names:
                 ax.plot(tel["time"], tel.internal(f"{ch}.z3"), lw=1.0, label=f"{label} z3", **style)
+    if any(observer_reset(tel0, ch).any() for ch in _AXES):
+        _place(fig, bottom=0.8)
+        fig.text(
+            _MARGINS["left"] / fig.get_size_inches()[0],
+            0.1 / fig.get_size_inches()[1],
+            "Grey: on the deck each observer is re-initialised every sample (x, y, z until "
+            "lift-off), so z3 stays 0 while the deck's reaction holds the injected load.",
+            fontsize=8,
+            va="bottom",
+        )
     _legend(axes[0])
     return _finish(fig, path, title)
 
@@ -273,7 +350,7 @@ def adaptive_gains(runs: Sequence[Run], path: Path, title: str, windows) -> Path
     if "x.kp" not in runs[0][1].internal_names:
         return None
     plt = _pyplot()
-    names = [f"{c}: {g}" for c in _AXES for g in ("Kp", "Kd")]
+    names = [channel_signal_label(f"{c}.{g}") for c in _AXES for g in ("kp", "kd")]
     units = [pretty(internal_unit(f"{c}.{g}")) for c in _AXES for g in ("kp", "kd")]
     fig, axes = _time_grid(plt, 6, names, units)
     for k, ax in enumerate(axes):
@@ -293,7 +370,8 @@ def network_output(runs: Sequence[Run], path: Path, title: str, windows) -> Path
         return None
     plt = _pyplot()
     units = [pretty(internal_unit(f"{c}.u_robust")) for c in _ANGLES]
-    fig, axes = _time_grid(plt, 3, [f"{c}: u_robust" for c in _ANGLES], units)
+    names = [channel_signal_label(f"{c}.u_robust") for c in _ANGLES]
+    fig, axes = _time_grid(plt, 3, names, units)
     for ax, ch in zip(axes, _ANGLES, strict=True):
         _shade(ax, windows)
         for (label, tel), style in zip(with_net, _styles(with_net), strict=True):
@@ -309,6 +387,7 @@ def rotor_forces(
     actuator limits drawn as one "limit" legend entry."""
     plt = _pyplot()
     fig, axes = _time_grid(plt, len(runs), ["rotor force"] * len(runs), ("N",) * len(runs))
+    _place(fig, gap=0.6 if len(runs) > 1 else _PANEL_GAP, top=0.85)  # the legend on top
     finite = [value for value in limits if math.isfinite(value)]
     for ax, (label, tel) in zip(axes, runs, strict=True):
         _shade(ax, windows)
@@ -317,13 +396,71 @@ def rotor_forces(
         for k, value in enumerate(finite):
             ax.axhline(value, color="k", ls=":", lw=1.2, label="limit" if k == 0 else None)
         if len(runs) > 1:
-            ax.set_title(label, fontsize=10, loc="left")
-    _legend(axes[0])
+            ax.set_title(label, fontsize=10, loc="right")
+    _legend(axes[0], outside=True)  # above the panel: the limit lines stay visible
     return _finish(fig, path, title)
 
 
+_JOBS: list[tuple[Callable[..., Path | None], tuple]] = []
+"""The figures :func:`plot_runs` is drawing; a forked worker reads them from here."""
+
+
+def _draw(index: int) -> Path | None:
+    function, args = _JOBS[index]
+    return function(*args)
+
+
+def _worker() -> ProcessPoolExecutor | None:
+    """One forked worker process (it inherits matplotlib and the runs), or None where
+    processes cannot be forked."""
+    if "fork" not in multiprocessing.get_all_start_methods():
+        return None
+    try:
+        return ProcessPoolExecutor(max_workers=1, mp_context=multiprocessing.get_context("fork"))
+    except (OSError, NotImplementedError):
+        return None
+
+
+def _draw_all(jobs: list, progress: bool) -> list[Path | None]:
+    """Every job's figure: every second one in a forked worker while this process draws
+    the others; a bar over the figures when ``progress``."""
+    from quadsim.sinks.progress import runs_bar
+
+    _pyplot()  # imported before the fork: the worker inherits it
+    _JOBS[:] = jobs
+    out: list[Path | None] = [None] * len(jobs)
+    try:
+        with runs_bar(len(jobs), enabled=progress, desc="figures", unit="figure") as bar:
+            pool = _worker() if len(jobs) > 1 else None
+            remote: dict[int, Future] = {}
+            try:
+                if pool is not None:
+                    remote = {i: pool.submit(_draw, i) for i in range(1, len(jobs), 2)}
+                for i in range(len(jobs)):
+                    if i not in remote:
+                        out[i] = _draw(i)
+                        bar.update()
+                for i, future in remote.items():
+                    try:
+                        out[i] = future.result()
+                    except Exception:  # a worker lost (killed, out of memory): draw it here
+                        out[i] = _draw(i)
+                    bar.update()
+            finally:
+                if pool is not None:
+                    pool.shutdown(cancel_futures=True)
+    finally:
+        _JOBS.clear()
+    return out
+
+
 def plot_runs(
-    runs: Sequence[Run], scenario: Scenario, out_dir: Path, *, title: str | None = None
+    runs: Sequence[Run],
+    scenario: Scenario,
+    out_dir: Path,
+    *,
+    title: str | None = None,
+    progress: bool = False,
 ) -> list[Path]:
     """Write every figure of :data:`FIGURES` that applies; returns the paths written.
 
@@ -337,6 +474,8 @@ def plot_runs(
         Folder for the PNGs (created).
     title:
         Figure title prefix; default the scenario name.
+    progress:
+        Draw a bar over the figures on stderr.
     """
     from quadsim.physics.from_scenario import thrust_limits, true_vehicle_params
 
@@ -346,27 +485,42 @@ def plot_runs(
     win = run_windows(scenario)
     vp = true_vehicle_params(scenario)
     mode = f"{scenario.vehicle.actuators} actuators"
-    out: list[Path | None] = [
-        fig5_trajectory(runs, out_dir / FIGURES[0], f"{name}: 3-D trajectory (cf. paper Fig. 5)"),
-        fig6_position(runs, out_dir / FIGURES[1], f"{name}: position (cf. Fig. 6), {mode}", win),
-        fig7_attitude(runs, out_dir / FIGURES[2], f"{name}: attitude (cf. Fig. 7), {mode}", win),
-        tracking_error(runs, out_dir / FIGURES[3], f"{name}: tracking error", win),
-        observer_z3(
-            runs,
-            out_dir / FIGURES[4],
-            f"{name}: LESO z3 vs injected disturbance",
-            win,
-            vp.mass,
-            vp.inertia,
+    jobs = [
+        (
+            fig5_trajectory,
+            (runs, out_dir / FIGURES[0], f"{name}: 3-D trajectory (cf. paper Fig. 5)"),
         ),
-        adaptive_gains(runs, out_dir / FIGURES[5], f"{name}: position-loop gains", win),
-        network_output(runs, out_dir / FIGURES[6], f"{name}: RBF network output", win),
-        rotor_forces(
-            runs,
-            out_dir / FIGURES[7],
-            f"{name}: rotor forces ({mode})",
-            win,
-            thrust_limits(scenario),
+        (
+            fig6_position,
+            (runs, out_dir / FIGURES[1], f"{name}: position (cf. Fig. 6), {mode}", win),
+        ),
+        (
+            fig7_attitude,
+            (runs, out_dir / FIGURES[2], f"{name}: attitude (cf. Fig. 7), {mode}", win),
+        ),
+        (tracking_error, (runs, out_dir / FIGURES[3], f"{name}: tracking error", win)),
+        (
+            observer_z3,
+            (
+                runs,
+                out_dir / FIGURES[4],
+                f"{name}: LESO z3 (total disturbance estimate) vs injected disturbance",
+                win,
+                vp.mass,
+                vp.inertia,
+            ),
+        ),
+        (adaptive_gains, (runs, out_dir / FIGURES[5], f"{name}: position-loop gains", win)),
+        (network_output, (runs, out_dir / FIGURES[6], f"{name}: RBF network output", win)),
+        (
+            rotor_forces,
+            (
+                runs,
+                out_dir / FIGURES[7],
+                f"{name}: rotor forces ({mode})",
+                win,
+                thrust_limits(scenario),
+            ),
         ),
     ]
-    return [p for p in out if p is not None]
+    return [p for p in _draw_all(jobs, progress) if p is not None]

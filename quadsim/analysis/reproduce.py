@@ -273,6 +273,8 @@ def add_reproduce_command(sub: argparse._SubParsersAction) -> None:
 
 def run_reproduce(args: argparse.Namespace) -> int:
     """Run ``quadsim reproduce``: print the table, write it to ``--out``/reproduction.md."""
-    print(reproduce(args.out, workers=args.workers, progress=not args.quiet))
+    from quadsim.sinks.progress import wanted
+
+    print(reproduce(args.out, workers=args.workers, progress=wanted(args.quiet)))
     print(f"outputs    {args.out}/reproduction.md")
     return 0

@@ -87,9 +87,10 @@ from quadsim.analysis import cluster
 from quadsim.analysis.sweep_folder import read_rows
 from quadsim.config.schema import from_mapping, load_yaml, meta
 from quadsim.errors import ConfigError, NotScorableError, QuadsimError, did_you_mean
+from quadsim.sinks.progress import wanted
 from quadsim.sinks.run_folder import folder_lock
 from quadsim.sinks.sweep_maps import MapSpec, check_map, plot_map
-from quadsim.sinks.sweep_plots import plot_sweep, succeeded
+from quadsim.sinks.sweep_plots import failure_reasons, plot_sweep, succeeded
 
 __all__ = [
     "Case",
@@ -751,6 +752,7 @@ def _finish(spec: SweepSpec, base: str, rows: list[dict[str, Any]], out: Path) -
             "ok": ok,
             "succeeded": good,
             "success_rate": good / len(group),
+            "failures": failure_reasons(group),
             "percentiles": pct,
         }
     key = f"metric.{spec.worst.metric}"
@@ -848,7 +850,7 @@ def run_sweep_command(args: argparse.Namespace) -> int:
                 out,
                 workers=args.workers,
                 shard=parse_shard(args.shard),
-                progress=not args.quiet,
+                progress=wanted(args.quiet),
                 scheduler=args.scheduler,
                 timeout=args.scheduler_timeout,
                 batch=args.batch,
@@ -874,6 +876,8 @@ def format_summary(summary: dict[str, Any], out: Path) -> str:
         lines.append(f"this call  ran {summary['ran']}, reused {summary['reused']} finished cases")
     for name, c in summary["controllers"].items():
         lines.append(f"  {name or '(base)':<12} success {c['success_rate']:6.1%} of {c['runs']}")
+        for reason, n in c.get("failures", {}).items():
+            lines.append(f"  {'':<12}   {n:>4} x {reason}")
     for w in summary["worst"]:
         lines.append(f"worst #{w['index']} {w['status']}: {w['command']}")
     figures = ", ".join(summary.get("figures", []))

@@ -138,18 +138,23 @@ def _cmd_scenario(args: argparse.Namespace) -> int:
     from quadsim.sim.run import run_one
     from quadsim.sinks import run_folder
     from quadsim.sinks.outputs import default_run_dir, summarise
-    from quadsim.sinks.progress import progress_bar
+    from quadsim.sinks.progress import progress_bar, wanted
 
     scenario, document = load_scenario(args.scenario, overrides=_overrides(args))
     controller = build_scenario_step_controller([scenario])
     out_dir = args.out or default_run_dir(scenario.name)
     needed = run_folder.telemetry_bytes(scenario.n_control_steps, len(controller.internal_names))
     with run_folder.claim(out_dir, overwrite=args.overwrite, needed_bytes=needed):
-        with progress_bar(scenario.duration, enabled=not args.quiet) as bar:
+        with progress_bar(scenario.duration, enabled=wanted(args.quiet)) as bar:
             result = run_one(scenario, controller, name=scenario.controller.name, progress=bar)
         metrics = compare_cmd.run_metrics(result)
         extra = compare_cmd.record_run(  # before the video
-            result, document, out_dir, plots=args.plots, metrics=metrics
+            result,
+            document,
+            out_dir,
+            plots=args.plots,
+            metrics=metrics,
+            progress=wanted(args.quiet),
         )
         extra += sinks.run_sinks(args, result, out_dir)
         run_folder.seal(out_dir, str(result.status))  # truly last: the folder is complete
@@ -181,7 +186,10 @@ def _cmd_scenario(args: argparse.Namespace) -> int:
     lines.append(f"outputs    {out_dir}/ ({', '.join(['telemetry.npz', 'run.json', *extra])})")
     print("\n".join(lines))
     if result.status is RunStatus.INTERRUPTED:
-        print("quadsim: interrupted; run the same command again to start over", file=sys.stderr)
+        print(
+            "quadsim: interrupted; to start over, run the same command with --overwrite",
+            file=sys.stderr,
+        )
         return 130
     return 0 if result.status is RunStatus.OK else 1
 
@@ -291,13 +299,16 @@ def _cmd_list() -> int:
 
 
 def _cmd_crosscheck() -> int:
-    from quadsim.physics.analytic import crosscheck_report
+    from quadsim.physics.analytic import crosscheck_report, crosscheck_verdicts
 
-    report = crosscheck_report()
+    rows = crosscheck_verdicts(crosscheck_report())
+    values = [f"{r.value:.4g} {r.unit}".strip() for r in rows]
+    key_w, value_w = max(len(r.key) for r in rows) + 2, max(map(len, values)) + 2
     print("MuJoCo (RK4) vs independent models, same zero-order-held rotor forces:")
-    for key, value in report.items():
-        print(f"  {key:<48}{value}")
-    return 0
+    for r, value in zip(rows, values, strict=True):
+        criterion = f"{r.criterion}: " if r.criterion else ""
+        print(f"  {r.key:<{key_w}}{value:<{value_w}}{r.verdict:<6}{criterion}{r.why}")
+    return 0 if all(r.verdict != "FAIL" for r in rows) else 1
 
 
 def _paragraph(text: str) -> str:

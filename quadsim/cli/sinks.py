@@ -23,6 +23,7 @@ from typing import TYPE_CHECKING
 
 from quadsim.errors import ConfigError, QuadsimError
 from quadsim.sinks import gl
+from quadsim.sinks.progress import wanted
 
 if TYPE_CHECKING:
     from quadsim.config.scenario import Scenario
@@ -313,7 +314,7 @@ def _run_video(args: argparse.Namespace, result: RunResult, out_dir: Path) -> st
         result.scenario,
         out_dir / name,
         _video_options(args),
-        progress=not args.quiet,
+        progress=wanted(args.quiet),
     )
     return name
 
@@ -357,7 +358,7 @@ def _cmd_render(args: argparse.Namespace) -> int:
         print(f"still      {out} (t = {options.t_start:g} s, camera {options.camera})")
         return 0
     start = time.perf_counter()
-    frames = render_video(telemetry, scenario, out, options, progress=not args.quiet)
+    frames = render_video(telemetry, scenario, out, options, progress=wanted(args.quiet))
     elapsed = time.perf_counter() - start
     print(
         f"video      {out}: {frames} frames {options.width}x{options.height} at {options.fps:g} "

@@ -18,7 +18,8 @@ world-frame force and torque at the COM can be added (the torque enters the pape
 rotated into the body frame).
 
 :func:`crosscheck_report` runs MuJoCo and both models on a small-angle and a large-angle
-manoeuvre and returns the gaps; ``quadsim crosscheck`` prints it.
+manoeuvre and returns the gaps; :func:`crosscheck_verdicts` judges each against its
+tolerance and ``quadsim crosscheck`` prints them.
 """
 
 from __future__ import annotations
@@ -48,12 +49,36 @@ __all__ = [
     "attitude_gap",
     "crosscheck_forces",
     "crosscheck_report",
+    "crosscheck_verdicts",
     "simulate_mujoco",
 ]
 
 ForcesInput = Callable[[float], ArrayLike] | ArrayLike
 """Rotor forces: a function of time t (s) -> (4,) N sampled at the start of each interval,
 or an array (n_steps, 4) N, one row per interval; held constant over the interval."""
+
+
+ROUND_OFF = 1e-6
+"""m or rad: the largest gap of two models with the same equations (round-off and the two
+RK4 step sizes' truncation error)."""
+SMALL_ANGLE_POSITION_GAP_M = 0.01
+"""m: the paper model's largest position gap at small angles (its Euler-rate
+simplification is second order in the tilt)."""
+LARGE_ANGLE_GAPS = (1.0, 0.5)
+"""m, rad: at large angles the paper model must depart by at least this much (Euler rates
+are not body rates away from level); a smaller gap would mean the check lost its bite."""
+
+
+class Verdict(NamedTuple):
+    """One row of ``quadsim crosscheck``: the measured value, its unit, ``"pass"``,
+    ``"FAIL"`` or ``""`` (a setting), the criterion and why it holds."""
+
+    key: str
+    value: float
+    unit: str
+    verdict: str
+    criterion: str
+    why: str
 
 
 class AnalyticModel(StrEnum):
@@ -405,3 +430,72 @@ def crosscheck_report(
                 np.max(attitude_gap(traj.eulers, ref.eulers))
             )
     return report
+
+
+_SETTINGS = {
+    "settings.duration_s": ("s", "manoeuvre length"),
+    "settings.control_dt_s": ("s", "rotor forces held for this long"),
+    "settings.physics_timestep_s": ("s", "MuJoCo RK4 step"),
+    "settings.analytic_substeps": ("", "RK4 steps of the analytic models per hold"),
+}
+
+
+def _judged(key: str, value: float, report: dict[str, float]) -> Verdict:
+    case, _, name = key.partition(".")
+    unit = "m" if name.endswith("_m") else "rad"
+    tilt = report[f"{case}.max_tilt_rad"]
+    if name == "max_tilt_rad":
+        small = case == "small_angle"
+        limit = np.deg2rad(5.0) if small else np.deg2rad(60.0)
+        ok = value < limit if small else value > limit
+        sign = "<" if small else ">"
+        return Verdict(
+            key,
+            value,
+            unit,
+            "pass" if ok else "FAIL",
+            f"{sign} {limit:.4g} rad ({np.rad2deg(limit):g} deg)",
+            "premise: the manoeuvre stays near level" if small else "premise: it tumbles",
+        )
+    if name.startswith("newton_euler"):
+        return Verdict(
+            key,
+            value,
+            unit,
+            "pass" if value < ROUND_OFF else "FAIL",
+            f"< {ROUND_OFF:g} {unit}",
+            "the same rigid-body equations as MuJoCo: round-off only",
+        )
+    if case == "small_angle":
+        limit = SMALL_ANGLE_POSITION_GAP_M if unit == "m" else tilt**2
+        what = "" if unit == "m" else " (max tilt squared)"
+        return Verdict(
+            key,
+            value,
+            unit,
+            "pass" if value < limit else "FAIL",
+            f"< {limit:.4g} {unit}{what}",
+            "Euler rates taken as body rates (Eq. 6/9): second order in the tilt",
+        )
+    limit = LARGE_ANGLE_GAPS[0] if unit == "m" else LARGE_ANGLE_GAPS[1]
+    return Verdict(
+        key,
+        value,
+        unit,
+        "pass" if value > limit else "FAIL",
+        f"> {limit:g} {unit}",
+        "expected: far from level Euler rates are not body rates, the paper model departs",
+    )
+
+
+def crosscheck_verdicts(report: dict[str, float]) -> list[Verdict]:
+    """Each row of :func:`crosscheck_report` with its unit, tolerance and verdict (settings
+    get no verdict)."""
+    out = []
+    for key, value in report.items():
+        if key in _SETTINGS:
+            unit, why = _SETTINGS[key]
+            out.append(Verdict(key, value, unit, "", "", why))
+        else:
+            out.append(_judged(key, value, report))
+    return out

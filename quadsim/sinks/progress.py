@@ -1,5 +1,8 @@
 """Progress bars (tqdm, on stderr): over simulated time for one run or one batch of worlds,
-over finished runs for the commands that run several (``compare``, ``reproduce``)."""
+over finished runs for the commands that run several (``compare``, ``reproduce``).
+
+The command line draws them only on a terminal (:func:`wanted`): a log file or a pipe
+gets no carriage-return fragments. The Python API draws them when asked."""
 
 from __future__ import annotations
 
@@ -9,7 +12,7 @@ from contextlib import contextmanager
 
 from tqdm import tqdm
 
-__all__ = ["progress_bar", "runs_bar", "shown_by_default"]
+__all__ = ["progress_bar", "runs_bar", "shown_by_default", "wanted"]
 
 MIN_DURATION = 3.0
 """s of simulated time below which no bar is drawn."""
@@ -19,6 +22,11 @@ def shown_by_default() -> bool:
     """Whether a bar is drawn when the caller did not say: only when stderr is a terminal
     (not in a log file, a pipe or a test)."""
     return sys.stderr.isatty()
+
+
+def wanted(quiet: bool) -> bool:
+    """Whether a command draws its bars: not ``--quiet`` and stderr is a terminal."""
+    return not quiet and shown_by_default()
 
 
 @contextmanager
@@ -42,6 +50,8 @@ def progress_bar(duration: float, *, enabled: bool = True) -> Iterator[Callable[
         bar.close()
 
 
-def runs_bar(total: int, *, enabled: bool = True, desc: str | None = None) -> tqdm:
+def runs_bar(
+    total: int, *, enabled: bool = True, desc: str | None = None, unit: str = "run"
+) -> tqdm:
     """A bar over ``total`` runs (``bar.update()`` after each finishes); a context manager."""
-    return tqdm(total=total, unit="run", desc=desc, disable=not enabled, leave=False)
+    return tqdm(total=total, unit=unit, desc=desc, disable=not enabled, leave=False)

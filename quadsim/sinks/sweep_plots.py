@@ -45,6 +45,7 @@ __all__ = [
     "Series",
     "add_plot_sweep_command",
     "default_metric",
+    "failure_reasons",
     "plot_sweep",
     "read_results",
     "run_plot_sweep_command",
@@ -92,6 +93,28 @@ def succeeded(row: Mapping[str, Any]) -> bool:
     verdicts = (row.get(f"metric.{phase}.clean") for phase in ("takeoff", "landing"))
     # a bool in memory, its text in results.csv; absent or empty where there is no phase
     return row.get("status") == "ok" and all(v in (None, "", True, "True") for v in verdicts)
+
+
+def failure_reasons(rows: Sequence[Mapping[str, Any]]) -> dict[str, int]:
+    """How many runs that did not :func:`succeeded` fail for each reason, most first: the
+    status and its reason for a run that did not end ``ok``, else each take-off or landing
+    criterion missed (``metric.<phase>.problems``; a run can miss several)."""
+    counts: dict[str, int] = {}
+    for row in rows:
+        if succeeded(row):
+            continue
+        if row.get("status") != "ok":
+            reason = row.get("reason") or ""
+            reasons = [f"{row.get('status')}: {reason}" if reason else str(row.get("status"))]
+        else:
+            reasons = []
+            for phase, name in (("takeoff", "take-off"), ("landing", "landing")):
+                problems = str(row.get(f"metric.{phase}.problems") or "")
+                reasons += [f"{name}: {p.strip()}" for p in problems.split(";") if p.strip()]
+            reasons = reasons or ["not clean (no problem recorded)"]
+        for reason in reasons:
+            counts[reason] = counts.get(reason, 0) + 1
+    return dict(sorted(counts.items(), key=lambda kv: (-kv[1], kv[0])))
 
 
 def swept_parameters(rows: Sequence[Mapping[str, Any]]) -> list[str]:

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import argparse
+import subprocess
+import sys
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
@@ -11,6 +13,7 @@ import pytest
 import quadsim
 from quadsim.analysis import reproduce
 from quadsim.cli import main as cli
+from quadsim.sinks import progress
 
 POSITIONAL = {
     "scenario": ["hover"],
@@ -52,12 +55,31 @@ def test_quiet_keeps_results_and_errors(capsys: pytest.CaptureFixture[str]) -> N
     assert "no such run folder" in capsys.readouterr().err
 
 
-def test_compare_bar_and_quiet(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+def test_compare_bar_and_quiet(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
     argv = ["compare", "hover", "--controllers", "ladrc", "--duration", "0.2", "--no-plots"]
+    assert cli.main([*argv, "--out", str(tmp_path / "log")]) == 0
+    assert "\r" not in capsys.readouterr().err  # stderr is no terminal: no bar fragments
+    monkeypatch.setattr(progress, "shown_by_default", lambda: True)  # as on a terminal
     assert cli.main([*argv, "--out", str(tmp_path / "a")]) == 0
     assert "compare:   0%|" in capsys.readouterr().err  # a bar over the runs
     assert cli.main([*argv, "--out", str(tmp_path / "b"), "--quiet"]) == 0
     assert capsys.readouterr().err == ""
+
+
+def test_scenario_writes_no_bar_into_a_log(tmp_path: Path) -> None:
+    """Redirected stderr gets no carriage-return fragments of a bar."""
+    log = tmp_path / "err.log"
+    argv = ["scenario", "hover", "--duration", "3.5", "--no-plots", "--out", str(tmp_path / "r")]
+    with log.open("w") as err:
+        subprocess.run(
+            [sys.executable, "-m", "quadsim.cli", *argv],
+            stderr=err,
+            stdout=subprocess.DEVNULL,
+            check=True,
+        )
+    assert "\r" not in log.read_text()
 
 
 def test_reproduce_bar_counts_the_runs(
