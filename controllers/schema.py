@@ -360,7 +360,7 @@ def _convert(tp: Any, value: Any, *, source: str, path: str, rules: Rules) -> An
     if origin is tuple:
         if not isinstance(value, list | tuple):
             raise SchemaError(
-                f"got {shown(value)}, expected a list ({_type_name(tp)})", source=source, key=path
+                f"got {shown(value)}, expected {_type_name(tp)}", source=source, key=path
             )
         if len(args) == 2 and args[1] is Ellipsis:
             return tuple(
@@ -480,7 +480,12 @@ def _type_name(tp: Any) -> str:
     if origin is Literal:
         return "one of " + ", ".join(repr(a) for a in get_args(tp))
     if origin is tuple:
-        return "a list"
+        args = get_args(tp)
+        if len(args) == 2 and args[1] is Ellipsis:
+            return f"a list, each {_type_name(args[0])}"
+        if args and len(set(args)) == 1:
+            return f"a list of {len(args)}, each {_type_name(args[0])}"
+        return f"a list of {len(args)}" if args else "a list"
     if _is_dataclass_type(tp):
         return f"a '{(get_origin(tp) or tp).__name__}' mapping"
     if isinstance(tp, type) and issubclass(tp, Enum):

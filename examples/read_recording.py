@@ -2,7 +2,8 @@
 
 ``quadsim scenario NAME --rerun`` writes the same file; ``rerun run.rrd`` views it. Here the
 file is opened as Arrow record batches (``rerun.chunk.RrdReader``) and the recorded rotor
-forces are compared with the telemetry they came from.
+forces are compared with the telemetry they came from. Without ``--out`` the file goes to a
+temporary folder that is removed at the end.
 
     python examples/read_recording.py --duration 2 --out /tmp/quadsim_example
 """
@@ -24,12 +25,21 @@ from quadsim.sinks.recording import write_recording
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--duration", type=float, default=4.0, help="simulated s")
-    parser.add_argument("--out", type=Path, help="folder for run.rrd (default: a temp folder)")
+    parser.add_argument(
+        "--out", type=Path, help="folder for run.rrd, kept (default: a temp folder, removed)"
+    )
     args = parser.parse_args()
-    out = args.out or Path(tempfile.mkdtemp(prefix="quadsim_"))
-    out.mkdir(parents=True, exist_ok=True)
+    if args.out is not None:
+        args.out.mkdir(parents=True, exist_ok=True)
+        read_back(args.out, args.duration)
+        return
+    with tempfile.TemporaryDirectory(prefix="quadsim_") as folder:
+        read_back(Path(folder), args.duration)
 
-    result = quadsim.run("tilted_deck", duration=args.duration)
+
+def read_back(out: Path, duration: float) -> None:
+    """Write ``out/run.rrd`` of a ``duration`` s tilted-deck run and read it back."""
+    result = quadsim.run("tilted_deck", duration=duration)
     path = out / "run.rrd"
     write_recording(result.telemetry, result.scenario, path)
 

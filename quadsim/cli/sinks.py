@@ -350,6 +350,12 @@ def _cmd_render(args: argparse.Namespace) -> int:
 
     telemetry, scenario = load_run(args.run_dir)
     if args.still is not None:
+        end = float(telemetry["time"][-1])
+        if not 0.0 <= args.still <= end:
+            raise ConfigError(
+                f"got {args.still:g} s, expected a time within the run, 0 to {end:g} s",
+                source="--still",
+            )
         args.t_start = args.still
     options = _video_options(args)
     out = _output_path(args)
@@ -380,22 +386,25 @@ def _has_display() -> bool:
     return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
 
 
-def _recording_path(run_dir: Path) -> Path:
+def _recording_path(run_dir: Path) -> tuple[Path, str]:
+    """The recording to open, and ``" (written from telemetry.npz)"`` if written now."""
     if run_dir.suffix == ".rrd":
-        return run_dir
+        return run_dir, ""
     telemetry, scenario = load_run(run_dir)  # refuses an incomplete or damaged folder
     path = run_dir / RECORDING_NAME
-    if not path.is_file():
-        from quadsim.sinks.recording import write_recording
+    if path.is_file():
+        return path, ""
+    from quadsim.sinks.recording import write_recording
 
-        write_recording(telemetry, scenario, path)
-        print(f"recording  {path} (written from telemetry.npz)")
-    return path
+    write_recording(telemetry, scenario, path)
+    return path, " (written from telemetry.npz)"
 
 
 def _cmd_view(args: argparse.Namespace) -> int:
-    path = _recording_path(args.run_dir)
+    path, written = _recording_path(args.run_dir)
     viewer = viewer_executable()
+    if written and (args.screenshot is not None or (viewer is not None and _has_display())):
+        print(f"recording  {path}{written}")  # the not-opened advice below names it once
     if args.screenshot is not None:
         if viewer is None:
             raise ConfigError("the rerun viewer is not installed (pip install 'rerun-sdk==0.41.*')")
@@ -416,7 +425,7 @@ def _cmd_view(args: argparse.Namespace) -> int:
         return 0
     why = "no rerun viewer is installed" if viewer is None else "there is no display here"
     print(
-        f"recording  {path}\n"
+        f"recording  {path}{written}\n"
         f"Not opened: {why}. On a machine with a display and rerun-sdk 0.41 "
         f"(pip install 'rerun-sdk==0.41.*'), run:\n"
         f"  rerun {path}\n"

@@ -40,6 +40,7 @@ __all__ = [
     "RunFolder",
     "claim",
     "folder_lock",
+    "is_output",
     "read_run",
     "seal",
     "telemetry_bytes",
@@ -49,7 +50,7 @@ __all__ = [
 MARKER_NAME = "complete.json"
 """Written last into a run folder; a folder without it is incomplete."""
 LOCK_NAME = ".lock"
-"""Lock file of a folder being written (kept afterwards; it holds the writer's pid)."""
+"""Lock file of a folder being written (it holds the writer's pid; removed when done)."""
 OUTPUT_NAMES = (
     "telemetry.npz",
     "run.json",
@@ -59,7 +60,16 @@ OUTPUT_NAMES = (
     "video.mp4",
     MARKER_NAME,
 )
-"""Everything ``quadsim scenario`` writes into a run folder (``--overwrite`` removes these)."""
+"""Everything ``quadsim scenario`` writes into a run folder (``--overwrite`` removes these),
+besides the videos (:func:`is_output`)."""
+
+
+def is_output(name: str) -> bool:
+    """Whether ``name`` is a run output: one of :data:`OUTPUT_NAMES` or a
+    ``video_<camera>.mp4``."""
+    return name in OUTPUT_NAMES or (name.startswith("video_") and name.endswith(".mp4"))
+
+
 SPARE_BYTES = 20_000_000
 """Free space wanted beyond the telemetry (plots, metrics, a recording), bytes."""
 
@@ -109,11 +119,13 @@ def folder_lock(path: Path) -> Iterator[None]:
     """Hold an exclusive lock on folder ``path`` (made if missing) while the block runs.
 
     ConfigError if ``path`` is too long, a file or under one, cannot be made or written, or
-    another quadsim process holds the lock now. A folder made here that holds nothing but
-    the lock when the block ends (it failed before writing anything) is removed again.
+    another quadsim process holds the lock now. The lock file goes when the block ends
+    (removed while still held); a folder made here that is then empty (it failed before
+    writing anything) goes too.
     """
     _check_place(path)
     created = not path.exists()
+    locked = False
     try:
         path.mkdir(parents=True, exist_ok=True)
         fd = os.open(path / LOCK_NAME, os.O_RDWR | os.O_CREAT, 0o644)
@@ -127,23 +139,36 @@ def folder_lock(path: Path) -> Iterator[None]:
             raise _refuse(
                 path, f"is being written by another quadsim process now (pid {holder})"
             ) from None
+        if not _same_file(fd, path / LOCK_NAME):  # its holder removed it after we opened it
+            raise _refuse(path, "is being written by another quadsim process now")
         try:
             os.ftruncate(fd, 0)
             os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
         except OSError as exc:
             raise _refuse(path, f"cannot be written ({exc.strerror or exc})") from None
+        locked = True
         yield
     finally:
+        if locked and _same_file(fd, path / LOCK_NAME):
+            (path / LOCK_NAME).unlink()  # while still held: no one locks a removed file
         os.close(fd)  # also releases the lock
-        if created and [p.name for p in path.iterdir()] == [LOCK_NAME]:
-            (path / LOCK_NAME).unlink()
+        if created and path.is_dir() and not any(path.iterdir()):
             path.rmdir()
+
+
+def _same_file(fd: int, path: Path) -> bool:
+    """Whether ``path`` is still the file open as ``fd``."""
+    try:
+        here, there = os.fstat(fd), os.stat(path)
+    except OSError:
+        return False
+    return (here.st_dev, here.st_ino) == (there.st_dev, there.st_ino)
 
 
 def _clear(path: Path, overwrite: bool) -> None:
     """Make the claimed folder empty of run outputs (refuse one in use unless ``overwrite``)."""
     entries = sorted(p.name for p in path.iterdir() if p.name != LOCK_NAME)
-    outputs = [n for n in entries if n in OUTPUT_NAMES or n.endswith(".partial")]
+    outputs = [n for n in entries if is_output(n) or n.endswith(".partial")]
     if entries and not outputs:
         raise _refuse(path, "is a folder that is not empty and holds no quadsim run")
     if outputs and not overwrite:
@@ -195,7 +220,9 @@ def seal(path: Path, status: str) -> None:
     from quadsim.sinks.outputs import write_json
 
     path = Path(path)
-    files = [n for n in OUTPUT_NAMES if n != MARKER_NAME and (path / n).exists()]
+    present = sorted(p.name for p in path.iterdir() if is_output(p.name))
+    files = [n for n in OUTPUT_NAMES if n != MARKER_NAME and n in present]
+    files += [n for n in present if n not in OUTPUT_NAMES]  # the videos
     write_json(
         path / MARKER_NAME,
         {

@@ -2,7 +2,8 @@
 
 Reads a sweep folder's ``results.csv`` (:mod:`quadsim.analysis.sweep`) and writes, for every swept
 parameter (every ``param.*`` column with two or more values, other than the controller and
-the seed), ``sweep_<parameter>.png`` with two panels sharing the parameter axis, one line
+the seed; a text parameter such as ``takeoff.mode`` gets one tick per value),
+``sweep_<parameter>.png`` with two panels sharing the parameter axis, one line
 or marker set per controller:
 
 * **success rate**: the fraction of runs that succeeded at each value of the parameter
@@ -44,6 +45,7 @@ __all__ = [
     "MAX_LEVELS",
     "Series",
     "add_plot_sweep_command",
+    "categories",
     "default_metric",
     "failure_reasons",
     "plot_sweep",
@@ -51,6 +53,7 @@ __all__ = [
     "run_plot_sweep_command",
     "series",
     "succeeded",
+    "success_label",
     "swept_parameters",
 ]
 
@@ -117,15 +120,51 @@ def failure_reasons(rows: Sequence[Mapping[str, Any]]) -> dict[str, int]:
     return dict(sorted(counts.items(), key=lambda kv: (-kv[1], kv[0])))
 
 
+def categories(rows: Sequence[Mapping[str, Any]], name: str) -> list[str] | None:
+    """The distinct texts of a text-valued column ``name`` in the order first met, or None
+    when every value is a number."""
+    values = [r.get(name) for r in rows]
+    if all(math.isfinite(_number(v)) for v in values):
+        return None
+    return list(dict.fromkeys("" if v is None else str(v) for v in values))
+
+
 def swept_parameters(rows: Sequence[Mapping[str, Any]]) -> list[str]:
-    """``param.*`` columns with numeric values that vary across rows (controller, seed aside)."""
+    """``param.*`` columns whose values (numbers or texts) vary across rows (controller,
+    seed aside)."""
     names = [k for k in rows[0] if k.startswith("param.") and k not in _NOT_SWEPT]
     swept = []
     for name in names:
+        texts = categories(rows, name)
+        if texts is not None:
+            if len(texts) >= 2:
+                swept.append(name)
+            continue
         values = np.array([_number(r.get(name)) for r in rows])
-        if np.isfinite(values).all() and len(np.unique(values)) >= 2:
+        if len(np.unique(values)) >= 2:
             swept.append(name)
     return swept
+
+
+def success_label(rows: Sequence[Mapping[str, Any]]) -> str:
+    """The success-rate axis label, naming only the phases the rows have."""
+    phases = [
+        words
+        for phase, words in (("takeoff", "take-off"), ("landing", "landing"))
+        if any(r.get(f"metric.{phase}.clean") not in (None, "") for r in rows)
+    ]
+    if not phases:
+        return "success rate (status ok)"
+    return f"success rate (ok, clean {' and '.join(phases)})"
+
+
+def _x(rows: Sequence[Mapping[str, Any]], parameter: str) -> np.ndarray:
+    """The x value of each row: the number, or a text's index in :func:`categories`."""
+    texts = categories(rows, parameter)
+    if texts is None:
+        return np.array([_number(r.get(parameter)) for r in rows])
+    cell = ["" if r.get(parameter) is None else str(r.get(parameter)) for r in rows]
+    return np.array([float(texts.index(c)) for c in cell])
 
 
 def default_metric(folder: Path) -> str | None:
@@ -175,7 +214,7 @@ def series(
     rows: Sequence[Mapping[str, Any]], parameter: str, metric: str | None
 ) -> dict[str, Series]:
     """Per controller, success rate and metric median at each level of ``parameter``."""
-    x = np.array([_number(r.get(parameter)) for r in rows])
+    x = _x(rows, parameter)
     level, centres = _levels(x)
     ok = np.array([succeeded(r) for r in rows])
     controller = np.array([r.get("controller", "") for r in rows])
@@ -241,17 +280,20 @@ def plot_sweep(
             if metric:
                 axes[1].plot(*s.points, ".", color=f"C{i}", alpha=0.45)
                 axes[1].plot(s.x, s.metric_median, marker="s", label=f"{name} median", **style)
-        axes[0].set_ylabel("success rate (ok, clean take-off and landing)")
+        axes[0].set_ylabel(success_label(rows))
         axes[0].set_ylim(-0.05, 1.05)
         if metric:
             axes[1].set_ylabel(metric_label(metric))
         for ax in axes:
             ax.grid(alpha=0.3)
             ax.legend(fontsize=8, loc="best")
-        values = [_number(r.get(parameter)) for r in rows]
+        texts = categories(rows, parameter)
+        values = _x(rows, parameter).tolist()
         binned = " (equal-count bins)" if len(set(values)) > MAX_LEVELS else ""
         name = parameter_label(parameter)
         axes[-1].set_xlabel(name + binned)
+        if texts is not None:
+            axes[-1].set_xticks(range(len(texts)), texts)
         fig.suptitle(title or f"sweep over {name}: {len(rows)} runs", fontsize=12)
         fig.tight_layout()
         path = Path(out) / _file_name(parameter)
@@ -279,7 +321,7 @@ def _check_parameters(rows: Sequence[Mapping[str, Any]], names: Sequence[str], f
             raise ConfigError(
                 f"{folder}/results.csv: --param '{name.removeprefix('param.')}' is not a swept "
                 f"parameter{did_you_mean(name.removeprefix('param.'), short)}; expected one of "
-                f"{short or '(none: nothing numeric varies)'}"
+                f"{short or '(none: nothing varies)'}"
             )
 
 

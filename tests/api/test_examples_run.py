@@ -36,3 +36,20 @@ def test_example_runs(name: str, tmp_path: Path) -> None:
     )
     assert done.returncode == 0, done.stderr
     assert expected in done.stdout, done.stdout
+
+
+def test_read_recording_leaves_no_temporary_folder(tmp_path: Path) -> None:
+    """Without --out the recording goes to a temporary folder, removed at the end."""
+    import os
+
+    done = subprocess.run(
+        [sys.executable, str(ROOT / "examples" / "read_recording.py"), "--duration", "0.3"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=120,
+        env=os.environ | {"TMPDIR": str(tmp_path)},
+    )
+    assert done.returncode == 0, done.stderr
+    assert "match the telemetry: True" in done.stdout
+    assert list(tmp_path.iterdir()) == []

@@ -121,3 +121,25 @@ def test_sweep_axes_are_named_and_controllers_distinct(figures, tmp_path) -> Non
     ladrc, pid = top.get_lines()
     np.testing.assert_array_equal(ladrc.get_ydata(), pid.get_ydata())
     assert (ladrc.get_linestyle(), ladrc.get_marker()) != (pid.get_linestyle(), pid.get_marker())
+
+
+def test_a_text_parameter_gets_a_figure_and_the_axis_names_the_phases(figures, tmp_path) -> None:
+    rows = [
+        {
+            "param.controller.name": "ladrc",
+            "controller": "ladrc",
+            "param.takeoff.mode": mode,
+            "status": "ok",
+            "metric.takeoff.clean": mode == "pivot",
+            "metric.takeoff.slip_m": 0.001,
+        }
+        for mode in ("pivot", "normal", "vertical")
+    ]
+    assert sweep_plots.swept_parameters(rows) == ["param.takeoff.mode"]
+    (path,) = sweep_plots.plot_sweep(rows, tmp_path, metric="takeoff.slip_m")
+    assert Path(path).name == "sweep_takeoff.mode.png"
+    top, bottom = figures()[-1].axes
+    assert [t.get_text() for t in bottom.get_xticklabels()] == ["pivot", "normal", "vertical"]
+    assert top.get_ylabel() == "success rate (ok, clean take-off)"
+    np.testing.assert_array_equal(top.get_lines()[0].get_ydata(), [1.0, 0.0, 0.0])
+    assert "landing" not in top.get_ylabel()
