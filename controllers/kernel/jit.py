@@ -69,6 +69,7 @@ from controllers.kernel import layout
 __all__ = [
     "CACHE_DIR",
     "COMPILE_MESSAGE",
+    "WAIT_EVENT",
     "JitFamily",
     "KernelDispatcher",
     "cache_root",
@@ -84,6 +85,9 @@ __all__ = [
 
 COMPILE_MESSAGE = "quadsim: compiling the control kernel (first run only) ..."
 """The line printed to stderr when the kernel is compiled rather than loaded."""
+WAIT_EVENT = "quadsim:compile-wait"
+"""numba event kind of a wait for the second compiling process (a progress bar listens to
+it and to ``numba:compile`` to say that the run is compiling, not stuck)."""
 
 _HERE = Path(__file__).resolve().parent
 
@@ -154,7 +158,8 @@ class KernelDispatcher(CPUDispatcher):
         it; compiling here if it failed)."""
         job = _BACKGROUND.pop(self, None)
         if job is not None:
-            job[1].wait()
+            with event.trigger_event(WAIT_EVENT):
+                job[1].wait()
             entry = super().compile(job[0].args)
             self.disable_compile()
             _READY.add(self)

@@ -426,11 +426,11 @@ def _draw_all(jobs: list, progress: bool) -> list[Path | None]:
     the others; a bar over the figures when ``progress``."""
     from quadsim.sinks.progress import runs_bar
 
-    _pyplot()  # imported before the fork: the worker inherits it
     _JOBS[:] = jobs
     out: list[Path | None] = [None] * len(jobs)
     try:
         with runs_bar(len(jobs), enabled=progress, desc="figures", unit="figure") as bar:
+            _pyplot()  # imported before the fork: the worker inherits it
             pool = _worker() if len(jobs) > 1 else None
             remote: dict[int, Future] = {}
             try:

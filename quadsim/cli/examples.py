@@ -44,7 +44,7 @@ EXAMPLES: dict[str, tuple[tuple[str, str], ...]] = {
             "",
         ),
     ),
-    "reproduce": (("quadsim reproduce", "the paper-vs-measured table (a few minutes)"),),
+    "reproduce": (("quadsim reproduce", "the paper-vs-measured table (6-15 s on 2 cores)"),),
     "sweep": (
         ("quadsim sweep scenarios/sweeps/gust_strength.yaml --batch 21", ""),
         ("quadsim sweep scenarios/sweeps/gust_robustness.yaml --workers 2", ""),

@@ -29,9 +29,43 @@ def wanted(quiet: bool) -> bool:
     return not quiet and shown_by_default()
 
 
+COMPILING = "compiling (first run only)"
+"""The bar's description while numba compiles (or waits for a process that compiles)."""
+
+
+@contextmanager
+def _compile_notes(bar: tqdm) -> Iterator[None]:
+    """While the block runs, a compile shows on ``bar`` (nothing if the bar is off)."""
+    if bar.disable:
+        yield
+        return
+    from numba.core import event
+
+    from controllers.kernel.jit import WAIT_EVENT
+
+    class Compiling(event.Listener):
+        """Names the bar :data:`COMPILING` at a compile's start (the bar's next move
+        clears it: the compiles of one run come in several pieces)."""
+
+        def on_start(self, _event) -> None:
+            if bar.desc != COMPILING:
+                bar.set_description_str(COMPILING, refresh=True)
+
+        def on_end(self, _event) -> None:
+            pass
+
+    listener = Compiling()
+    with (
+        event.install_listener("numba:compile", listener),
+        event.install_listener(WAIT_EVENT, listener),
+    ):
+        yield
+
+
 @contextmanager
 def progress_bar(duration: float, *, enabled: bool = True) -> Iterator[Callable[[float], None]]:
-    """Yield a callback ``update(t)`` that moves the bar to simulated time ``t`` (s)."""
+    """Yield a callback ``update(t)`` that moves the bar to simulated time ``t`` (s); while
+    the run compiles, the bar says so (:data:`COMPILING`)."""
     bar = tqdm(
         total=round(duration, 3),
         unit="s sim",
@@ -41,11 +75,15 @@ def progress_bar(duration: float, *, enabled: bool = True) -> Iterator[Callable[
     )
 
     def update(t: float) -> None:
-        bar.n = round(min(t, duration), 3)
+        n = round(min(t, duration), 3)
+        if n != bar.n and bar.desc:
+            bar.set_description_str("", refresh=False)  # moving: no longer compiling
+        bar.n = n
         bar.refresh()
 
     try:
-        yield update
+        with _compile_notes(bar):
+            yield update
     finally:
         bar.close()
 

@@ -99,3 +99,33 @@ def test_run_many_progress(progress: bool | None, capsys: pytest.CaptureFixture[
     quadsim.run_many("hover", seeds=[0], duration=3.1, progress=progress)
     shown = "s simulated" in capsys.readouterr().err
     assert shown is bool(progress)  # None: stderr is no terminal under pytest
+
+
+def test_the_bar_says_when_it_compiles(capsys: pytest.CaptureFixture[str]) -> None:
+    from numba.core import event
+
+    from controllers.kernel.jit import WAIT_EVENT
+
+    with progress.progress_bar(5.0, enabled=True) as update:
+        update(0.0)
+        assert progress.COMPILING not in capsys.readouterr().err
+        with event.trigger_event(WAIT_EVENT):  # as while the second process compiles
+            assert progress.COMPILING in capsys.readouterr().err
+        update(1.0)
+        after = [s for s in capsys.readouterr().err.split("\r") if "1.0/5.0" in s]
+    assert after and progress.COMPILING not in after[-1]  # the name goes with the compile
+
+
+def test_the_compile_note_only_when_something_compiles(tmp_path: Path) -> None:
+    """With the kernel in its cache (the session fixture compiled it), a new process that
+    builds a controller and runs prints no compile note."""
+    from controllers.kernel.jit import COMPILE_MESSAGE
+
+    argv = ["compare", "hover", "--controllers", "ladrc,pid", "--duration", "0.2", "--no-plots"]
+    done = subprocess.run(
+        [sys.executable, "-m", "quadsim.cli", *argv, "--out", str(tmp_path)],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    assert COMPILE_MESSAGE not in done.stderr
