@@ -76,7 +76,7 @@ def progress_bar(duration: float, *, enabled: bool = True) -> Iterator[Callable[
 
     def update(t: float) -> None:
         n = round(min(t, duration), 3)
-        if n != bar.n and bar.desc:
+        if n != bar.n and getattr(bar, "desc", ""):  # a disabled bar has none
             bar.set_description_str("", refresh=False)  # moving: no longer compiling
         bar.n = n
         bar.refresh()
