@@ -28,7 +28,7 @@ def kept(monkeypatch: pytest.MonkeyPatch):
     """Figures drawn here stay open (no worker process); yields a getter of them."""
     plt.close("all")
     monkeypatch.setattr(plt, "close", lambda *a, **k: None)
-    monkeypatch.setattr(plots, "_worker", lambda: None)
+    monkeypatch.setattr(plots, "_worker", lambda *a, **k: None)
     yield lambda: [plt.figure(n) for n in plt.get_fignums()]
     monkeypatch.undo()
     plt.close("all")
