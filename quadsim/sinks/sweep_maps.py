@@ -19,6 +19,7 @@ and ``quadsim plot-sweep DIR --map X Y`` draws one from a finished folder; both 
 from __future__ import annotations
 
 import math
+import textwrap
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -83,6 +84,11 @@ def _text(value: Any) -> str:
     return "" if value is None else str(value)
 
 
+def _plain(text: str) -> str:
+    """A value as a figure writes it: ``one_minus_cos`` reads "one minus cos"."""
+    return text.replace("_", " ")
+
+
 def _numeric(labels: Sequence[str]) -> bool:
     try:
         [float(v) for v in labels]
@@ -125,15 +131,17 @@ def map_panels(
 ) -> tuple[list[str], list[str], dict[tuple[str, str], MapPanel]]:
     """(x levels, y levels, panels keyed by (controller, facet label)) of ``spec``'s map.
 
-    The facet label joins ``name=value`` of every other varied parameter (``name``: the
-    key's last part, e.g. ``mode=pivot``; ``""`` if none).
+    The facet label joins ``name: value`` of every other varied parameter (the key's last
+    part and the value, underscores as spaces, e.g. ``mode: pivot``; ``""`` if none).
     """
     facets = _facets(rows, spec)
     xs = _levels([_x_label(r, spec.x) for r in rows], numeric_sort=len(spec.x) == 1)
     ys = _levels([_text(r.get(f"param.{spec.y}")) for r in rows], numeric_sort=True)
     cells: dict[tuple[str, str], dict[tuple[int, int], list[Mapping[str, Any]]]] = {}
     for row in rows:
-        facet = ", ".join(f"{f.split('.')[-1]}={_text(row.get(f))}" for f in facets)
+        facet = ", ".join(
+            f"{_plain(f.split('.')[-1])}: {_plain(_text(row.get(f)))}" for f in facets
+        )
         cell = (ys.index(_text(row.get(f"param.{spec.y}"))), xs.index(_x_label(row, spec.x)))
         panel = cells.setdefault((str(row.get("controller", "")), facet), {})
         panel.setdefault(cell, []).append(row)
@@ -183,10 +191,11 @@ def plot_map(rows: Sequence[Mapping[str, Any]], out: Path, spec: MapSpec) -> Pat
     import matplotlib.pyplot as plt
 
     xs, ys, panels = map_panels(rows, spec)
+    width = max(1.6 + 0.62 * len(xs), 3.6)  # in; the title wraps to it
     fig, axes = plt.subplots(
         len(panels),
         1,
-        figsize=(1.6 + 0.62 * len(xs), 0.8 + (0.9 + 0.5 * len(ys)) * len(panels)),
+        figsize=(width, 1.1 + (0.9 + 0.5 * len(ys)) * len(panels)),
         squeeze=False,
         layout="constrained",
     )
@@ -203,23 +212,23 @@ def plot_map(rows: Sequence[Mapping[str, Any]], out: Path, spec: MapSpec) -> Pat
         )
         for (i, j), rate in np.ndenumerate(panel.rate):
             if math.isfinite(rate):
-                abort = panel.abort[i, j].replace(", ", ",\n").replace(" ", "\n")
+                abort = _plain(panel.abort[i, j]).replace(", ", ",\n").replace(" ", "\n")
                 text = f"{rate:.2f}" + (f"\n{abort}" if abort else "")
                 ink = "white" if not 0.2 <= rate <= 0.85 else "black"  # on dark red, dark green
                 ax.text(j, i, text, ha="center", va="center", fontsize=6, color=ink, linespacing=1)
         ax.set_title(", ".join(p for p in (controller, facet) if p), fontsize=9)
-        ax.set_xticks(range(len(xs)), xs, rotation=turn, fontsize=7)
-        ax.set_yticks(range(len(ys)), ys, fontsize=7)
+        ax.set_xticks(range(len(xs)), [_plain(x) for x in xs], rotation=turn, fontsize=7)
+        ax.set_yticks(range(len(ys)), [_plain(y) for y in ys], fontsize=7)
         ax.set_ylabel(parameter_label(spec.y), fontsize=7)
     axes[-1, 0].set_xlabel(" / ".join(parameter_label(k) for k in spec.x), fontsize=8)
     bar = fig.colorbar(image, ax=axes, shrink=0.6, aspect=40)
     bar.set_label(f"rate of {metric_label(spec.verdict)} (status ok)", fontsize=8)
     seeds = len({_text(r.get("param.seed")) for r in rows})
-    fig.suptitle(
-        f"{spec.name}: {len(rows)} runs, {seeds} seed(s) pooled per cell\n"
-        "in each cell: the rate, and an abort that ended at least half its runs",
-        fontsize=9,
+    title = (
+        f"{_plain(spec.name)}: {len(rows)} runs, {seeds} seed(s) pooled per cell; in each "
+        "cell: the rate, and an abort that ended at least half its runs"
     )
+    fig.suptitle(textwrap.fill(title, int(width * 12.5)), fontsize=9)
     path = Path(out) / f"{spec.name}.png"
     fig.savefig(path, dpi=_DPI)
     plt.close(fig)

@@ -127,3 +127,37 @@ def test_observer_figure_says_why_z3_is_zero_on_the_deck(kept, tmp_path) -> None
     labels = fig.axes[1].get_legend_handles_labels()[1] + fig.axes[0].get_legend_handles_labels()[1]
     assert any("re-initialised" in label for label in labels)
     assert any("re-initialised every sample" in t.get_text() for t in fig.texts)
+
+
+def test_sweep_figures_keep_their_text_inside(kept, tmp_path) -> None:
+    from quadsim.sinks import sweep_maps, sweep_plots
+
+    rows = [
+        {
+            "controller": c,
+            "status": "ok",
+            "param.seed": "0",
+            "param.controller.name": c,
+            "param.controller.overrides.takeoff.mode": mode,
+            "param.disturbances.0.force.1": str(gust),
+            "param.deck.roll_deg": str(roll),
+            "metric.takeoff.clean": str(gust < 6),
+            "metric.takeoff.slope_goal": str(gust < 6),
+            "metric.takeoff.abort": "" if gust < 6 else "cannot_level",
+            "metric.takeoff.recontacts": "0",
+            "metric.takeoff.time_to_level_s": str(0.1 * gust),
+        }
+        for c in ("ladrc", "rbf-adrc")
+        for mode in ("pivot", "normal")
+        for gust in (-6.0, 0.0, 6.0, 12.0)
+        for roll in (5.0, 15.0)
+    ]
+    sweep_plots.plot_sweep(rows, tmp_path, metric="takeoff.time_to_level_s")
+    spec = sweep_maps.MapSpec(x=("deck.roll_deg",), y="disturbances.0.force.1")
+    sweep_maps.plot_map(rows, tmp_path, spec)
+    figures = kept()
+    assert len(figures) == 4  # mode, gust, roll; the map
+    for fig in figures:
+        fig.canvas.draw()
+        assert _outside(fig) == [], fig.get_suptitle()
+        assert _raw_keys(fig, {"rbf-adrc"}) == [], fig.get_suptitle()

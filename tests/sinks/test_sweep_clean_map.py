@@ -71,16 +71,16 @@ def test_cells_count_the_runs_meeting_the_goal_and_the_dominant_abort() -> None:
     xs, ys, panels = map_panels(_rows(), MapSpec(x=(ROLL,), y=GUST))
     assert xs == ["0.0", "20.0"] and ys == ["-3.0", "3.0"]  # numeric order, not table order
     assert sorted(panels) == [
-        (c, f"mode={m}") for c in ("ladrc", "pid") for m in ("normal", "pivot")
+        (c, f"mode: {m}") for c in ("ladrc", "pid") for m in ("normal", "pivot")
     ]
-    pivot = panels[("ladrc", "mode=pivot")]
+    pivot = panels[("ladrc", "mode: pivot")]
     np.testing.assert_array_equal(pivot.runs, [[2, 2], [2, 2]])  # two seeds per cell
     np.testing.assert_array_equal(pivot.rate, [[1.0, 0.0], [1.0, 0.5]])  # rows: gust -3, +3
     assert pivot.abort.tolist() == [["", "slid 2/2"], ["", "cannot_level 1/2"]]  # half: named
-    normal = panels[("pid", "mode=normal")]
+    normal = panels[("pid", "mode: normal")]
     np.testing.assert_array_equal(normal.rate, [[1.0, 0.0], [0.5, 0.0]])  # diverged: not met
     assert not normal.abort.any()  # re-contacts without an abort are no abort
-    assert panels[("pid", "mode=pivot")].abort[0, 1] == "slid, bounced 2/2"
+    assert panels[("pid", "mode: pivot")].abort[0, 1] == "slid, bounced 2/2"
 
 
 def test_linked_x_keys_make_one_column_per_combination_in_table_order() -> None:
@@ -98,7 +98,7 @@ def test_a_cell_without_runs_stays_blank() -> None:
     rows = [r for r in _rows() if not (r[f"param.{ROLL}"] == "20.0" and r["controller"] == "pid")]
     rows = [r for r in rows if r["controller"] == "pid" or r[f"param.{GUST}"] != "3.0"]
     _, _, panels = map_panels(rows, MapSpec(x=(ROLL,), y=GUST))
-    pid = panels[("pid", "mode=pivot")]
+    pid = panels[("pid", "mode: pivot")]
     assert math.isnan(pid.rate[0, 1]) and pid.runs[0, 1] == 0
 
 
