@@ -876,8 +876,10 @@ def format_summary(summary: dict[str, Any], out: Path) -> str:
         lines.append(f"this call  ran {summary['ran']}, reused {summary['reused']} finished cases")
     for name, c in summary["controllers"].items():
         lines.append(f"  {name or '(base)':<12} success {c['success_rate']:6.1%} of {c['runs']}")
+        if c.get("failures"):
+            lines.append(f"  {'':<12} failed by reason (a run can miss several criteria):")
         for reason, n in c.get("failures", {}).items():
-            lines.append(f"  {'':<12}   {n:>4} x {reason}")
+            lines.append(f"  {'':<12} {n:>5} x {reason}")
     for w in summary["worst"]:
         lines.append(f"worst #{w['index']} {w['status']}: {w['command']}")
     figures = ", ".join(summary.get("figures", []))
