@@ -8,6 +8,7 @@ traceback.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import sys
 import textwrap
 from pathlib import Path
@@ -17,7 +18,7 @@ from quadsim.analysis import compare as compare_cmd
 from quadsim.analysis import reproduce as reproduce_cmd
 from quadsim.analysis import sweep
 from quadsim.analysis.sweep_folder import check_sweep_folder
-from quadsim.cli import sinks
+from quadsim.cli import signals, sinks
 from quadsim.cli.examples import add_examples
 from quadsim.cli.signals import terminate_as_interrupt
 from quadsim.errors import ConfigError, QuadsimError
@@ -145,14 +146,14 @@ def _cmd_scenario(args: argparse.Namespace) -> int:
     out_dir = args.out or default_run_dir(scenario.name)
     needed = run_folder.telemetry_bytes(scenario.n_control_steps, len(controller.internal_names))
     with run_folder.claim(out_dir, overwrite=args.overwrite, needed_bytes=needed):
-        with progress_bar(scenario.duration, enabled=not args.quiet) as bar:
-            result = run_one(scenario, controller, name=scenario.controller.name, progress=bar)
-        metrics = compare_cmd.run_metrics(result)
-        extra = compare_cmd.record_run(  # before the video
-            result, document, out_dir, plots=args.plots, metrics=metrics
-        )
-        extra += sinks.run_sinks(args, result, out_dir)
-        run_folder.seal(out_dir, str(result.status))  # truly last: the folder is complete
+        result = None
+        try:
+            with progress_bar(scenario.duration, enabled=not args.quiet) as bar:
+                result = run_one(scenario, controller, name=scenario.controller.name, progress=bar)
+        except KeyboardInterrupt:  # after the loop (closing the bar): the rows are kept
+            if result is None:
+                raise
+        metrics, extra, stages = _write_outputs(args, result, document, out_dir)
     s = summarise(result)
     lines = [
         f"scenario   {scenario.name} ({scenario.controller.name}, parameters "
@@ -180,10 +181,129 @@ def _cmd_scenario(args: argparse.Namespace) -> int:
         )
     lines.append(f"outputs    {out_dir}/ ({', '.join(['telemetry.npz', 'run.json', *extra])})")
     print("\n".join(lines))
+    if stages.interrupted is not None:
+        stage, sig = stages.interrupted["stage"], stages.interrupted["signal"]
+        print(
+            _paragraph(
+                f"quadsim: interrupted by {signals.signal_text(sig)} while writing the "
+                f"{stage}; {out_dir}/complete.json lists what was written whole "
+                f"({', '.join(run_folder.outputs_present(out_dir))}) and names the stage "
+                f"interrupted; the telemetry is complete: write the rest from it with "
+                f"'quadsim render {out_dir}' or 'quadsim view {out_dir}', or run the same "
+                "command again with --overwrite"
+            ),
+            file=sys.stderr,
+        )
+        return 130
     if result.status is RunStatus.INTERRUPTED:
         print("quadsim: interrupted; run the same command again to start over", file=sys.stderr)
         return 130
     return 0 if result.status is RunStatus.OK else 1
+
+
+STAGE_FILES = {"figures": "plots", "recording": sinks.RECORDING_NAME}
+"""The output of the stages written under a temporary name here (the video's own writer
+renames its file)."""
+
+
+def _write_outputs(args: argparse.Namespace, result, document: dict, out_dir: Path):
+    """Write a finished run's folder stage by stage; returns (metrics, the names written
+    beyond telemetry.npz and run.json, the :class:`~quadsim.sinks.run_folder.Stages`).
+
+    The telemetry and ``run.json`` are written and sealed first with no signal able to cut
+    them short; each later stage is recorded in ``complete.json`` as it starts and ends. A
+    signal during one (or any error it causes, such as a figure library left half way)
+    removes that stage's partial output, records it as interrupted and skips the rest;
+    after a run that was itself interrupted only the metrics are written."""
+    from quadsim.sim.result import RunStatus
+    from quadsim.sinks import run_folder
+    from quadsim.sinks.outputs import write_run
+
+    loop_stopped = result.status is RunStatus.INTERRUPTED
+    plan = ["metrics"]
+    plan += ["figures"] if args.plots else []
+    plan += ["recording"] if args.rerun else []
+    plan += ["stream"] if args.rerun_spawn or args.rerun_connect else []
+    plan += ["video"] if args.video else []
+    stages = run_folder.Stages(out_dir, str(result.status), ["telemetry", *plan])
+    with contextlib.suppress(KeyboardInterrupt), signals.deferred():
+        write_run(result, document, out_dir, complete=False)
+        stages.set("telemetry", "done")
+    metrics: dict = {}
+    extra: list[str] = []
+    work = {
+        "metrics": lambda: _metrics_stage(result, out_dir, metrics),
+        "figures": lambda: _figures_stage(result, out_dir),
+        "recording": lambda: sinks.write_recording_file(args, result, out_dir),
+        "stream": lambda: sinks.stream_sinks(args, result),
+        "video": lambda: [sinks.run_video(args, result, out_dir)],
+    }
+    for name in plan:
+        if stages.interrupted is not None:
+            break
+        received = signals.received()
+        if received is not None and not loop_stopped:  # came between two stages
+            with signals.deferred():
+                stages.interrupt(name, received)
+            break
+        if loop_stopped and name != "metrics":
+            with signals.deferred():
+                stages.set(name, "skipped: the run was interrupted")
+            continue
+        if name == "figures" and result.telemetry.rows == 0:
+            with signals.deferred():
+                stages.set(name, "skipped: no rows to draw")
+            continue
+        try:
+            with signals.deferred():
+                stages.set(name, "running")
+            extra += work[name]()
+        except BaseException as exc:
+            received = signals.received()
+            _discard(out_dir, STAGE_FILES.get(name))
+            with signals.deferred():
+                if received is None or isinstance(exc, SystemExit):
+                    stages.set(name, f"failed: {type(exc).__name__}: {exc}"[:300])
+                    raise
+                stages.interrupt(name, received)
+            continue
+        with signals.deferred():
+            stages.set(name, "done")
+    return metrics, extra, stages
+
+
+def _metrics_stage(result, out_dir: Path, metrics: dict) -> list[str]:
+    from quadsim.analysis.metrics import write_metrics
+
+    metrics.update(compare_cmd.run_metrics(result))
+    write_metrics(metrics, out_dir / "metrics.json")
+    return ["metrics.json"]
+
+
+def _figures_stage(result, out_dir: Path) -> list[str]:
+    """The single-run figures, drawn into ``plots.partial/`` and renamed ``plots/``."""
+    import os
+    import shutil
+
+    tmp = out_dir / "plots.partial"
+    shutil.rmtree(tmp, ignore_errors=True)
+    figures = compare_cmd.plot_run(result, tmp)
+    with signals.deferred():
+        os.replace(tmp, out_dir / "plots")
+    return [f"plots/ ({len(figures)} PNG)"]
+
+
+def _discard(out_dir: Path, name: str | None) -> None:
+    """Remove what an unfinished stage left: its temporary output."""
+    import shutil
+
+    for path in out_dir.glob("*.partial*"):
+        if path.name == "complete.json.partial":
+            continue
+        if path.is_dir() and not path.is_symlink():
+            shutil.rmtree(path, ignore_errors=True)
+        else:
+            path.unlink(missing_ok=True)
 
 
 _ABORTS = {

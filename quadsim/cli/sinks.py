@@ -37,9 +37,11 @@ __all__ = [
     "load_run",
     "prepare",
     "run_command",
-    "run_sinks",
+    "run_video",
     "screenshot",
+    "stream_sinks",
     "viewer_executable",
+    "write_recording_file",
 ]
 
 COMMANDS = ("render", "view")
@@ -262,16 +264,19 @@ def prepare(args: argparse.Namespace) -> None:
 
 
 # ------------------------------------------------------------------------------ running
-def run_sinks(args: argparse.Namespace, result: RunResult, out_dir: Path) -> list[str]:
-    """Write the sinks ``args`` asks for from a finished run; returns the file names
-    written into ``out_dir`` (for the summary line)."""
-    written: list[str] = []
-    tel, scenario = result.telemetry, result.scenario
-    if args.rerun:
-        from quadsim.sinks.recording import write_recording
+def write_recording_file(args: argparse.Namespace, result: RunResult, out_dir: Path) -> list[str]:
+    """``--rerun``: write ``run.rrd`` (under a temporary name, then renamed); returns its
+    name."""
+    from quadsim.sinks.recording import write_recording
 
-        write_recording(tel, scenario, out_dir / RECORDING_NAME, scene_rate=args.rerun_rate)
-        written.append(RECORDING_NAME)
+    tmp = out_dir / "run.partial.rrd"
+    write_recording(result.telemetry, result.scenario, tmp, scene_rate=args.rerun_rate)
+    os.replace(tmp, out_dir / RECORDING_NAME)
+    return [RECORDING_NAME]
+
+
+def stream_sinks(args: argparse.Namespace, result: RunResult) -> list[str]:
+    """``--rerun-spawn`` / ``--rerun-connect``: stream the run to a viewer (no file)."""
     spawn = args.rerun_spawn and _has_display()
     if args.rerun_spawn and not spawn:
         print(
@@ -284,22 +289,24 @@ def run_sinks(args: argparse.Namespace, result: RunResult, out_dir: Path) -> lis
 
         try:
             stream_recording(
-                tel, scenario, spawn=spawn, connect=args.rerun_connect, scene_rate=args.rerun_rate
+                result.telemetry,
+                result.scenario,
+                spawn=spawn,
+                connect=args.rerun_connect,
+                scene_rate=args.rerun_rate,
             )
         except QuadsimError as exc:
             print(f"quadsim: warning: {exc}", file=sys.stderr)
-    if args.video:
-        written.append(_run_video(args, result, out_dir))
-    return written
+    return []
 
 
-def _run_video(args: argparse.Namespace, result: RunResult, out_dir: Path) -> str:
+def run_video(args: argparse.Namespace, result: RunResult, out_dir: Path) -> str:
     """Render ``--video``; returns the file name. A missing OpenGL backend is one paragraph
     (exit 2) that lists the run's outputs already written."""
     try:
         gl.configure()
     except gl.GLUnavailableError as exc:
-        done = ", ".join(sorted(p.name for p in out_dir.iterdir()))
+        done = ", ".join(sorted(p.name for p in out_dir.iterdir() if not p.name.startswith(".")))
         raise gl.GLUnavailableError(
             f"--video: {exc.detail}. The run itself finished; its other outputs are in "
             f"{out_dir}/ ({done}); render the video later with 'quadsim render {out_dir}'",

@@ -238,13 +238,24 @@ class Loop:
                         meas = np.where(self.alive[:, None], meas, 0.0)
                     self.act(k, controller.step(t, meas, ref))
                     k += 1
-        except KeyboardInterrupt:
-            reason = f"interrupted (Ctrl-C) at t = {t:.3f} s; the rows recorded so far are kept"
-            running = np.flatnonzero(self.alive & (self.periods < plant.n_steps))
-            self._stop([(int(i), RunStatus.INTERRUPTED, reason) for i in running], t)
+        except KeyboardInterrupt as exc:
+            self._interrupted(exc)
         if progress is not None:
             progress(max(self.end_time))
         return self.results()
+
+    def _interrupted(self, exc: KeyboardInterrupt) -> None:
+        """End every running world as interrupted: the reason names the signal (the
+        message of a ``KeyboardInterrupt`` raised for one is ``signal SIGTERM``), the end
+        time is that of the world's last recorded row."""
+        text = str(exc.args[0]) if exc.args else ""
+        name = text.removeprefix("signal ") if text.startswith("signal SIG") else "SIGINT"
+        what = "SIGINT (Ctrl-C)" if name == "SIGINT" else name
+        dt = self.plant.dt
+        for i in np.flatnonzero(self.alive & (self.periods < self.plant.n_steps)):
+            t = max(int(self.periods[i]) - 1, 0) * dt
+            reason = f"interrupted by {what} at t = {t:.3f} s; the rows recorded so far are kept"
+            self._stop([(int(i), RunStatus.INTERRUPTED, reason)], t)
 
     def results(self) -> list[RunResult]:
         """Each world's :class:`RunResult` as things stand."""

@@ -1,16 +1,19 @@
-"""A run folder's life: claimed before a run, sealed after its last output, read back.
+"""A run folder's life: claimed before a run, sealed as its outputs are written, read back.
 
 :func:`claim` checks the output folder *before* anything is simulated (a file in the way,
 a folder that cannot be created or written, a name too long, too little free space, an
 earlier run already there) and holds an exclusive lock on it (``fcntl.flock`` on
 ``.lock``) until the run's outputs are written, so two runs cannot clobber one another.
-:func:`seal` writes the completeness marker ``complete.json`` truly last, after the
-telemetry, ``run.json``, metrics, plots, recording and video: a folder without it was
-interrupted while its outputs were written (or is still being written). :func:`read_run`
-is the one reader every command uses (``export``, ``render``, ``view``): it refuses, with
-one paragraph and exit status 2, a folder that is incomplete or damaged (unreadable
-``run.json``, a telemetry file that is truncated, random bytes, object arrays, missing or
-ragged columns).
+
+The marker ``complete.json`` says what the folder holds: :func:`seal` writes it once the
+telemetry and ``run.json`` are written whole, and :class:`Stages` rewrites it (atomically)
+as each later stage (metrics, figures, recording, video) starts, completes, fails or is
+interrupted, listing the files present and each stage's state. A folder without it holds
+no usable telemetry (interrupted, or the disk filled, before that was written).
+:func:`read_run` is the one reader every command uses (``export``, ``render``, ``view``):
+it refuses, with one paragraph and exit status 2, a folder that is incomplete or damaged
+(no marker, unreadable ``run.json``, a telemetry file that is truncated, random bytes,
+object arrays, missing or ragged columns).
 """
 
 from __future__ import annotations
@@ -20,8 +23,9 @@ import errno
 import fcntl
 import json
 import os
+import re
 import shutil
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
@@ -38,6 +42,7 @@ __all__ = [
     "MARKER_NAME",
     "OUTPUT_NAMES",
     "RunFolder",
+    "Stages",
     "claim",
     "folder_lock",
     "read_run",
@@ -56,10 +61,33 @@ OUTPUT_NAMES = (
     "metrics.json",
     "plots",
     "run.rrd",
-    "video.mp4",
     MARKER_NAME,
 )
-"""Everything ``quadsim scenario`` writes into a run folder (``--overwrite`` removes these)."""
+"""The fixed names of what ``quadsim scenario`` writes into a run folder."""
+OUTPUT_PATTERN = re.compile(r"(video_\w+\.mp4|still_\w+_[^/]*s\.png|telemetry\.(csv|mat|parquet))")
+"""The other outputs a run folder holds: videos, stills (``quadsim render``) and exports."""
+PARTIAL_PATTERN = re.compile(r".*\.partial(\.\w+)?")
+"""Temporary names outputs are written under before the rename (``*.partial``,
+``video_track.partial.mp4``)."""
+
+
+def is_output(name: str) -> bool:
+    """Whether ``name`` is something quadsim writes into a run folder (``--overwrite``
+    removes exactly these)."""
+    return (
+        name in OUTPUT_NAMES
+        or OUTPUT_PATTERN.fullmatch(name) is not None
+        or PARTIAL_PATTERN.fullmatch(name) is not None
+    )
+
+
+def outputs_present(path: Path) -> list[str]:
+    """The finished outputs in run folder ``path`` (no temporary names, no marker)."""
+    names = sorted(p.name for p in Path(path).iterdir())
+    fixed = [n for n in OUTPUT_NAMES if n != MARKER_NAME and n in names]
+    return fixed + [n for n in names if OUTPUT_PATTERN.fullmatch(n)]
+
+
 SPARE_BYTES = 20_000_000
 """Free space wanted beyond the telemetry (plots, metrics, a recording), bytes."""
 
@@ -74,9 +102,11 @@ def damaged(run_dir: Path | str, why: str) -> ConfigError:
 def write_error(run_dir: Path | str, exc: OSError) -> ConfigError:
     """The error of an output that could not be written (disk full, read-only, ...)."""
     what = exc.strerror or str(exc)
+    where = f" to {exc.filename}" if exc.filename else ""
     return ConfigError(
-        f"cannot write the run's outputs ({what}); the folder is left without "
-        f"{MARKER_NAME}, so every command refuses it; free space or choose another --out",
+        f"cannot write the run's outputs{where} ({what}); {MARKER_NAME} lists only what was "
+        f"written whole (without it, nothing was: every command refuses the folder); free "
+        "space or choose another --out",
         source=str(run_dir),
     )
 
@@ -143,7 +173,7 @@ def folder_lock(path: Path) -> Iterator[None]:
 def _clear(path: Path, overwrite: bool) -> None:
     """Make the claimed folder empty of run outputs (refuse one in use unless ``overwrite``)."""
     entries = sorted(p.name for p in path.iterdir() if p.name != LOCK_NAME)
-    outputs = [n for n in entries if n in OUTPUT_NAMES or n.endswith(".partial")]
+    outputs = [n for n in entries if is_output(n)]
     if entries and not outputs:
         raise _refuse(path, "is a folder that is not empty and holds no quadsim run")
     if outputs and not overwrite:
@@ -189,22 +219,58 @@ def claim(path: Path, *, overwrite: bool = False, needed_bytes: int = 0) -> Iter
             raise
 
 
-def seal(path: Path, status: str) -> None:
-    """Write the completeness marker, after every other output of the run; it lists the
-    outputs present (every reader checks they still are)."""
+def seal(
+    path: Path,
+    status: str,
+    *,
+    stages: dict[str, str] | None = None,
+    interrupted: dict[str, str] | None = None,
+) -> None:
+    """Write the marker: the run's ``status``, the outputs present (every reader checks
+    they still are), each stage's state (``done``, ``running``, ``pending``, ``skipped:
+    why``, ``failed: why``, ``interrupted by SIGTERM``) and ``complete``: every stage done
+    or skipped. Written atomically (a temporary name, then the rename)."""
     from quadsim.sinks.outputs import write_json
 
     path = Path(path)
-    files = [n for n in OUTPUT_NAMES if n != MARKER_NAME and (path / n).exists()]
+    stages = dict(stages or {})
+    settled = all(v == "done" or v.startswith("skipped") for v in stages.values())
     write_json(
         path / MARKER_NAME,
         {
-            "complete": True,
+            "complete": settled and interrupted is None,
             "status": status,
-            "files": files,
+            "files": outputs_present(path),
+            "stages": stages,
+            "interrupted": interrupted,
             "sealed_utc": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
         },
     )
+
+
+class Stages:
+    """The stages of a run folder's outputs after the loop, each recorded in the marker as
+    it starts and ends (:func:`seal`), so an interrupted, failed or killed stage leaves a
+    folder that says what it holds."""
+
+    def __init__(self, path: Path, status: str, planned: Sequence[str]) -> None:
+        self.path = Path(path)
+        self.status = status
+        self.state: dict[str, str] = {name: "pending" for name in planned}
+        self.interrupted: dict[str, str] | None = None
+
+    def set(self, name: str, state: str) -> None:
+        """Record ``state`` of stage ``name`` and rewrite the marker."""
+        self.state[name] = state
+        seal(self.path, self.status, stages=self.state, interrupted=self.interrupted)
+
+    def interrupt(self, name: str, signal_name: str) -> None:
+        """Stage ``name`` was stopped by ``signal_name``; the stages after it are skipped."""
+        self.interrupted = {"stage": name, "signal": signal_name}
+        for other, state in self.state.items():
+            if state in ("pending", "running") and other != name:
+                self.state[other] = f"skipped: {signal_name} came before it"
+        self.set(name, f"interrupted by {signal_name}")
 
 
 # ------------------------------------------------------------------------------- reading
@@ -307,6 +373,9 @@ def read_run(run_dir: Path | str) -> RunFolder:
     listed = _json_object(run_dir, MARKER_NAME).get("files")
     if not isinstance(listed, list) or not all(isinstance(n, str) for n in listed):
         raise damaged(run_dir, f"{MARKER_NAME} has no 'files' list")
+    unsealed = [n for n in ("telemetry.npz", "run.json") if n not in listed]
+    if unsealed:
+        raise damaged(run_dir, f"{MARKER_NAME} does not list {', '.join(unsealed)} as written")
     missing = [n for n in listed if not (run_dir / n).exists()]
     if missing:
         raise damaged(run_dir, f"{', '.join(missing)} listed in {MARKER_NAME} are missing")

@@ -8,6 +8,7 @@ import fcntl
 import json
 import os
 import shutil
+import signal
 from collections.abc import Callable
 from pathlib import Path
 
@@ -205,22 +206,24 @@ def test_any_truncation_of_the_telemetry_is_refused(
         run_folder.read_run(folder)
 
 
-def test_interrupt_during_plotting_leaves_a_folder_every_reader_refuses(
+def test_interrupt_during_plotting_leaves_the_telemetry_sealed(
     tmp_path: Path, capsys, monkeypatch
 ) -> None:
+    from quadsim.cli import signals
+
     def interrupted(*args, **kwargs):
+        signals._received.append(signal.SIGINT)
         raise KeyboardInterrupt  # what SIGTERM or Ctrl-C raises while the plots are drawn
 
     monkeypatch.setattr("quadsim.analysis.compare.plot_run", interrupted)
     out = tmp_path / "run"
     code, _ = run_cli([*HOVER, "--out", str(out)], capsys)
     assert code == 130
-    assert (out / "telemetry.npz").is_file() and (out / "metrics.json").is_file()
-    assert not (out / "complete.json").exists()
+    marker = json.loads((out / "complete.json").read_text())
+    assert marker["files"] == ["telemetry.npz", "run.json", "metrics.json"]
+    assert marker["interrupted"] == {"stage": "figures", "signal": "SIGINT"}
     monkeypatch.undo()
-    for reader in READERS:
-        code, err = run_cli([*reader, str(out)], capsys)
-        assert_user_error(code, err, "damaged or incomplete", "complete.json")
+    run_folder.read_run(out)
 
 
 # ----------------------------------------------------------------------------- sweeps

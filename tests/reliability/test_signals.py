@@ -60,6 +60,8 @@ def test_a_signal_mid_run_keeps_rows_and_seals_the_folder(tmp_path: Path, signum
         summary["status"] == "interrupted" and "rows recorded so far are kept" in summary["reason"]
     )
     assert 0 < run.telemetry.rows == summary["rows"] < 600_000
+    assert signal.Signals(signum).name in summary["reason"]
+    assert summary["end_time"] == pytest.approx(float(run.telemetry["time"][-1]), abs=1e-9)
     assert json.loads((out / "complete.json").read_text())["status"] == "interrupted"
     assert not list(out.glob("*.partial"))
 
