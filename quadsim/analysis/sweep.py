@@ -64,17 +64,22 @@ from __future__ import annotations
 
 import argparse
 import csv
+import ctypes
 import functools
 import hashlib
 import itertools
 import json
 import math
+import multiprocessing
+import multiprocessing.connection
 import os
 import shlex
+import signal
 import sys
+import threading
 from collections.abc import Iterable, Iterator, Sequence
 from concurrent.futures import BrokenExecutor, Executor, ProcessPoolExecutor, as_completed
-from contextlib import AbstractContextManager, contextmanager, nullcontext
+from contextlib import AbstractContextManager, contextmanager, nullcontext, suppress
 from dataclasses import dataclass, field
 from multiprocessing import get_context
 from pathlib import Path
@@ -594,9 +599,43 @@ def _executor(
     return _process_pool(workers)
 
 
+PR_SET_PDEATHSIG = 1
+"""``prctl`` option: the signal the kernel sends a process when its parent dies (Linux)."""
+
+
+def _worker_init(parent: int) -> None:
+    """In each worker process: end it when the sweep's process ends, however it ends
+    (``kill -9`` included), so no worker outlives its sweep holding its terminal or pipes.
+
+    On Linux the kernel kills it (``prctl(PR_SET_PDEATHSIG, SIGKILL)``); everywhere a
+    daemon thread waits on the pipe to the parent and exits the process when it closes.
+    """
+    if sys.platform.startswith("linux"):
+        with suppress(OSError, AttributeError):
+            libc = ctypes.CDLL(None, use_errno=True)
+            libc.prctl(PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
+    if os.getppid() != parent:  # the parent died before the request took effect
+        os._exit(1)
+    process = multiprocessing.parent_process()
+    sentinel = getattr(process, "sentinel", None)
+    if sentinel is None:
+        return
+
+    def watch() -> None:
+        multiprocessing.connection.wait([sentinel])
+        os._exit(1)
+
+    threading.Thread(target=watch, name="parent-watchdog", daemon=True).start()
+
+
 @contextmanager
 def _process_pool(workers: int) -> Iterator[Executor]:
-    pool = ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn"))
+    pool = ProcessPoolExecutor(
+        max_workers=workers,
+        mp_context=get_context("spawn"),
+        initializer=_worker_init,
+        initargs=(os.getpid(),),
+    )
     try:
         yield pool
     except BaseException:  # Ctrl-C, SIGTERM, an error: stop the running cases too

@@ -58,10 +58,6 @@ def _interrupt(signum: int, frame: FrameType | None) -> None:
         raise KeyboardInterrupt(f"signal {signal.Signals(signum).name}")
 
 
-def _record_only(signum: int, frame: FrameType | None) -> None:
-    _received.append(signum)
-
-
 @contextmanager
 def deferred() -> Iterator[None]:
     """While the block runs a signal is only recorded; ``KeyboardInterrupt`` is raised
@@ -81,9 +77,13 @@ def terminate_as_interrupt() -> Iterator[None]:
     """While the block runs, SIGINT and :data:`TERMINATING_SIGNALS` raise
     ``KeyboardInterrupt`` in the main thread (the first one only, see the module
     docstring). Afterwards the previous handlers are restored, unless a signal came: then
-    later ones stay recorded and ignored until the process exits (workers are being
-    joined, files closed). Off the main thread (where Python cannot install handlers) the
-    block runs unchanged."""
+    later ones are ignored until the process exits (workers are being joined, files
+    closed). Off the main thread (where Python cannot install handlers) the
+    block runs unchanged.
+
+    After a signal the handlers left are ``SIG_IGN``, which the interpreter keeps while it
+    shuts down (it puts back the default action of every other handler first, and a
+    second signal then would kill the process instead of letting it exit with 130)."""
     if threading.current_thread() is not threading.main_thread():
         yield
         return
@@ -94,4 +94,4 @@ def terminate_as_interrupt() -> Iterator[None]:
         yield
     finally:
         for s, handler in previous.items():
-            signal.signal(s, _record_only if _received else handler)
+            signal.signal(s, signal.SIG_IGN if _received else handler)

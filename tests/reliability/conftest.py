@@ -9,6 +9,7 @@ hunt (its failures print the ``@reproduce_failure`` blob to pin them down).
 from __future__ import annotations
 
 import os
+from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
@@ -38,3 +39,15 @@ def pristine_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
     out = tmp_path_factory.mktemp("pristine") / "run"
     assert main(["scenario", "hover", "--duration", "0.05", "--quiet", "--out", str(out)]) == 0
     return out
+
+
+@pytest.fixture(autouse=True)
+def _signal_handlers() -> Iterator[None]:
+    """Each test's signal handlers put back afterwards (a command that saw a signal leaves
+    them ignored, as a process about to exit should)."""
+    import signal
+
+    saved = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)}
+    yield
+    for s, handler in saved.items():
+        signal.signal(s, handler)

@@ -88,3 +88,65 @@ def test_sigterm_mid_sweep_stops_its_workers_and_keeps_finished_cases(tmp_path: 
     assert 1 <= len(rows) < 16 and all(r["status"] == "ok" for r in rows)
     # The 120 s case that ran at the signal was stopped, not waited for: no row has it.
     assert all(r["param.duration"] == 0.3 for r in rows), "waited for a 120 s case"
+
+
+LONG_SPEC = (
+    "name: long\nbase: hover\ncontrollers: [ladrc]\nseeds: [0, 1, 2, 3, 4, 5]\n"
+    "overrides: [duration=120]\n"
+)
+"""Six 120 s cases: two workers are running cases when the sweep is stopped."""
+
+
+def _start_long_sweep(tmp_path: Path):
+    spec = tmp_path / "spec.yaml"
+    spec.write_text(LONG_SPEC)
+    out = tmp_path / "sweep"
+    proc = start_cli(["sweep", str(spec), "--out", str(out), "--quiet", "--workers", "2"], tmp_path)
+    # two workers (and the resource tracker) started: more than two children of the sweep
+    wait_for(lambda: len(_descendants(proc.pid)) >= 3 or proc.poll() is not None, 180)
+    time.sleep(1.0)  # the workers have imported quadsim and are running their cases
+    return proc, _descendants(proc.pid)
+
+
+@pytest.mark.slow
+def test_kill_9_of_a_sweep_leaves_no_worker_or_resource_tracker(tmp_path: Path) -> None:
+    proc, children = _start_long_sweep(tmp_path)
+    assert len(children) >= 3, children
+    proc.kill()  # SIGKILL: the sweep cannot stop its workers itself
+    proc.wait(timeout=30)
+    wait_for(lambda: not any(_alive(p) for p in children), 60)
+    # and nothing holds the sweep's output pipes any more
+    _, stderr = proc.communicate(timeout=30)
+    assert "Traceback" not in stderr
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    "signals_sent",
+    [(signal.SIGTERM, signal.SIGTERM), (signal.SIGINT, signal.SIGTERM), (signal.SIGTERM,) * 3],
+    ids=["SIGTERM twice", "SIGINT then SIGTERM", "SIGTERM thrice"],
+)
+def test_signals_in_quick_succession_still_exit_130(
+    tmp_path: Path, signals_sent: tuple[int, ...]
+) -> None:
+    proc, children = _start_long_sweep(tmp_path)
+    for signum in signals_sent:
+        proc.send_signal(signum)
+        time.sleep(0.15)
+    _, stderr = proc.communicate(timeout=120)
+    assert proc.returncode == 130, stderr
+    assert "Traceback" not in stderr and "resume" in stderr
+    wait_for(lambda: not any(_alive(p) for p in children), 30)
+
+
+def test_the_worker_initializer_ends_a_worker_whose_parent_is_gone() -> None:
+    """A worker started after its parent died exits at once (no parent to serve)."""
+    import subprocess
+    import sys
+
+    code = (
+        "import os\nfrom quadsim.analysis.sweep import _worker_init\n"
+        "_worker_init(os.getppid() + 100000)\nprint('survived')\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 1 and "survived" not in done.stdout
