@@ -53,6 +53,8 @@ _SETTLE_WAIT = 4.0
 """s for the viewer to draw at the new time and fade its start-up notifications."""
 
 RECORDING_NAME = "run.rrd"
+VIDEO_SUFFIXES = (".mp4", ".mov", ".mkv")
+"""Containers ``quadsim render --out`` writes H.264 video into."""
 CAMERAS = ("track", "chase", "deck", "side", "fixed", "free")
 """``quadsim.sinks.video.CAMERAS``, repeated here so the parser needs no MuJoCo import."""
 VIEW_DEFAULTS = {"azimuth": 160.0, "elevation": -28.0, "distance": 4.0}
@@ -93,8 +95,21 @@ def load_run(run_dir: Path) -> tuple[Telemetry, Scenario]:
 
 
 # ---------------------------------------------------------------------------- arguments
+def _finite(text: str) -> float:
+    """A finite number (argparse type): ``nan`` and ``inf`` are refused."""
+    import math
+
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"expected a finite number, got {text}")
+    return value
+
+
 def _positive(text: str) -> float:
-    value = float(text)
+    value = _finite(text)
     if not value > 0.0:
         raise argparse.ArgumentTypeError(f"must be > 0, got {text}")
     return value
@@ -125,8 +140,8 @@ def _add_video_options(parser: argparse.ArgumentParser) -> None:
     g.add_argument(
         "--speed", type=_positive, default=1.0, help="simulated s per video s (default 1)"
     )
-    g.add_argument("--t-start", type=float, default=0.0, help="first simulated time, s")
-    g.add_argument("--t-end", type=float, help="last simulated time, s (default: the end)")
+    g.add_argument("--t-start", type=_finite, default=0.0, help="first simulated time, s")
+    g.add_argument("--t-end", type=_finite, help="last simulated time, s (default: the end)")
     g.add_argument(
         "--shadows",
         action=argparse.BooleanOptionalAction,
@@ -136,14 +151,14 @@ def _add_video_options(parser: argparse.ArgumentParser) -> None:
     )
     g.add_argument(
         "--azimuth",
-        type=float,
+        type=_finite,
         default=VIEW_DEFAULTS["azimuth"],
         help="view direction of the track, free and fixed cameras, deg about world z "
         "(default %(default)g; 0 looks along +x, 90 along +y)",
     )
     g.add_argument(
         "--elevation",
-        type=float,
+        type=_finite,
         default=VIEW_DEFAULTS["elevation"],
         help="view elevation of those cameras, deg (default %(default)g; negative: from above)",
     )
@@ -185,7 +200,7 @@ def add_sink_arguments(parser: argparse.ArgumentParser) -> None:
     )
     g.add_argument(
         "--rerun-rate",
-        type=float,
+        type=_finite,
         default=50.0,
         metavar="HZ",
         help="sample rate of the 3-D scene (default 50; plots keep every step; 0: all)",
@@ -210,7 +225,7 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
         "with --still); a .png writes one still at --t-start",
     )
     render.add_argument(
-        "--still", type=float, metavar="T", help="write one PNG frame at simulated time T, s"
+        "--still", type=_finite, metavar="T", help="write one PNG frame at simulated time T, s"
     )
     render.add_argument("--overwrite", action="store_true", help="replace an existing output file")
     _add_video_options(render)
@@ -225,7 +240,7 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
         metavar="PNG",
         help="save a screenshot of the default layout with a headless viewer, then quit",
     )
-    view.add_argument("--at", type=float, help="simulated time for --screenshot, s (default end)")
+    view.add_argument("--at", type=_finite, help="simulated time for --screenshot, s (default end)")
 
 
 def _video_options(args: argparse.Namespace) -> VideoOptions:
@@ -341,6 +356,16 @@ def _output_path(args: argparse.Namespace) -> Path:
         out = args.run_dir / still_name(args.camera, args.still)
     else:
         out = args.run_dir / video_name(args.camera)
+    from quadsim.sinks.outputs import check_target
+
+    check_target(out)
+    still = args.still is not None or out.suffix.lower() == ".png"
+    if not still and out.suffix.lower() not in VIDEO_SUFFIXES:
+        raise ConfigError(
+            f"{out}: a video is written as {', '.join(VIDEO_SUFFIXES)} (or a still as .png), "
+            f"not {out.suffix or 'a name without a suffix'}; choose such an --out",
+            source="--out",
+        )
     if out.exists() and not args.overwrite:
         raise ConfigError(
             f"{out} exists; expected a new file: pass --overwrite to replace it, or --out "

@@ -116,7 +116,9 @@ def export_telemetry(
     *,
     run: dict[str, Any] | None = None,
 ) -> Path:
-    """Write ``telemetry`` to ``path`` in format ``fmt`` (``csv``, ``mat``, ``parquet``).
+    """Write ``telemetry`` to ``path`` in format ``fmt`` (``csv``, ``mat``, ``parquet``),
+    under a temporary name renamed when whole (a signal, full disk or error leaves nothing
+    under ``path``); ConfigError naming ``path`` for a place that cannot take the file.
 
     ``run`` (scenario, seed, controller) is stored where the format has room for it.
     Returns the path written.
@@ -126,10 +128,28 @@ def export_telemetry(
             f"unknown export format {fmt!r}; expected one of: {', '.join(FORMATS)}",
             key="--format",
         )
+    from quadsim.sinks.outputs import atomic_file, check_target
+
     path = Path(path)
+    check_target(path)
     run = {k: v for k, v in (run or {}).items() if v is not None}
-    {"csv": _write_csv, "mat": _write_mat, "parquet": _write_parquet}[fmt](telemetry, path, run)
+    writer = {"csv": _write_csv, "mat": _write_mat, "parquet": _write_parquet}[fmt]
+    _check_optional(fmt)
+    with atomic_file(path) as fh:
+        writer(telemetry, fh, run)
     return path
+
+
+def _check_optional(fmt: str) -> None:
+    """ExportError before anything is written if the format's package is missing."""
+    import importlib.util
+
+    package = {"mat": ("scipy", "SciPy"), "parquet": ("pyarrow", "pyarrow")}.get(fmt)
+    if package is not None and importlib.util.find_spec(package[0]) is None:
+        raise ExportError(
+            f"writing .{fmt} files needs {package[1]}: pip install 'quadsim[export]' "
+            f"(or {package[0]})"
+        )
 
 
 def export_run(run_dir: Path | str, format: str = "csv", *, out: Path | str | None = None) -> Path:
@@ -152,17 +172,22 @@ def export_run(run_dir: Path | str, format: str = "csv", *, out: Path | str | No
     suffix = FORMATS.get(format, "")
     target = Path(out) if out is not None else folder.path / f"telemetry{suffix}"
     check_path_text(str(target), source="--out")
+    if target.exists() and target.resolve() == (folder.path / "telemetry.npz").resolve():
+        raise ConfigError(
+            f"{target} is the run's own telemetry, which the export reads; choose another --out",
+            source="--out",
+        )
     return export_telemetry(folder.telemetry, target, format, run=run)
 
 
-def _write_csv(telemetry: Telemetry, path: Path, run: dict[str, Any]) -> None:
+def _write_csv(telemetry: Telemetry, path: Any, run: dict[str, Any]) -> None:
     flat = flat_columns(telemetry)
     table = np.column_stack([values.astype(float) for values, _ in flat.values()])
     header = ",".join(flat) + "\n" + ",".join(unit for _, unit in flat.values())
     np.savetxt(path, table, fmt="%.17g", delimiter=",", header=header, comments="")
 
 
-def _write_mat(telemetry: Telemetry, path: Path, run: dict[str, Any]) -> None:
+def _write_mat(telemetry: Telemetry, path: Any, run: dict[str, Any]) -> None:
     try:
         from scipy.io import savemat
     except ImportError:
@@ -180,7 +205,7 @@ def _write_mat(telemetry: Telemetry, path: Path, run: dict[str, Any]) -> None:
     savemat(path, variables, oned_as="column", do_compression=True)
 
 
-def _write_parquet(telemetry: Telemetry, path: Path, run: dict[str, Any]) -> None:
+def _write_parquet(telemetry: Telemetry, path: Any, run: dict[str, Any]) -> None:
     try:
         import pyarrow as pa
         import pyarrow.parquet as pq

@@ -7,19 +7,104 @@ after every other output (metrics, plots, recording, video).
 
 from __future__ import annotations
 
+import contextlib
 import datetime as _dt
 import json
 import os
 import platform
+from collections.abc import Iterator
 from importlib import metadata
 from pathlib import Path
-from typing import Any
+from typing import IO, Any
 
 import numpy as np
 
 from quadsim.sim.result import RunResult
 
-__all__ = ["default_run_dir", "summarise", "versions", "write_json", "write_run"]
+__all__ = [
+    "atomic_file",
+    "check_target",
+    "default_run_dir",
+    "partial_name",
+    "summarise",
+    "versions",
+    "write_json",
+    "write_run",
+]
+
+
+def partial_name(path: Path) -> Path:
+    """The temporary name ``path`` is written under: ``t.partial.csv`` for ``t.csv`` (the
+    suffix kept, for writers that choose the format by it)."""
+    return path.with_name(f"{path.stem}.partial{path.suffix}")
+
+
+def _cannot_write(path: Path, why: str, source: str):
+    from quadsim.errors import ConfigError
+
+    return ConfigError(
+        f"cannot write {path} ({why}); nothing was written under that name: choose a "
+        "writable place with enough free space",
+        source=source,
+    )
+
+
+def check_target(path: Path, source: str = "--out") -> None:
+    """Refuse (ConfigError, exit status 2) an output file that cannot be one: a folder, a
+    device, under a missing folder or a file, or a run folder's own file (its telemetry,
+    ``run.json``, marker, metrics, recording or lock), which it would destroy."""
+    from quadsim.config.schema import check_path_text
+    from quadsim.errors import ConfigError
+    from quadsim.sinks.run_folder import LOCK_NAME, OUTPUT_NAMES
+
+    check_path_text(str(path), source=source)
+    path = Path(path)
+    if path.is_dir():
+        raise ConfigError(f"{path} is a folder; expected a file name", source=source)
+    if path.exists() and not path.is_file():
+        raise ConfigError(f"{path} is a device or special file; expected a file", source=source)
+    parent = path.parent
+    if not parent.exists():
+        raise ConfigError(
+            f"the folder {parent} does not exist; create it or choose another --out",
+            source=source,
+        )
+    if not parent.is_dir():
+        raise ConfigError(f"{parent} is a file, not a folder", source=source)
+    own = (*OUTPUT_NAMES, LOCK_NAME, "metrics.json")
+    if path.name in own and any((parent / n).exists() for n in ("complete.json", "run.json")):
+        raise ConfigError(
+            f"{path} is a file of the run folder {parent} (which holds a run: "
+            f"{', '.join(n for n in own if (parent / n).exists())}); writing it would "
+            "destroy the run: choose another --out",
+            source=source,
+        )
+
+
+@contextlib.contextmanager
+def atomic_file(path: Path, source: str = "--out") -> Iterator[IO[bytes]]:
+    """A file opened for writing under :func:`partial_name`, flushed to disk and renamed to
+    ``path`` when the block ends; removed if the block fails or is interrupted, so ``path``
+    is written whole or not at all. An ``OSError`` (full disk, read-only, no permission)
+    becomes one ConfigError naming ``path``."""
+    path = Path(path)
+    tmp = partial_name(path)
+    try:
+        try:
+            fh = open(tmp, "wb")  # noqa: SIM115 (closed below, before the rename)
+        except OSError as exc:
+            raise _cannot_write(path, exc.strerror or str(exc), source) from None
+        try:
+            with fh:
+                yield fh
+                fh.flush()
+                os.fsync(fh.fileno())
+            os.replace(tmp, path)
+        except OSError as exc:
+            raise _cannot_write(path, exc.strerror or str(exc), source) from None
+    finally:
+        with contextlib.suppress(OSError):
+            tmp.unlink()
 
 
 def versions() -> dict[str, str]:

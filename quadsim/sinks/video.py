@@ -36,6 +36,7 @@ leaving or approaching it, smoothed over the whole run:
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import math
 import os
@@ -555,8 +556,13 @@ def render_still(
     telemetry: Telemetry, scenario: Scenario, path: Path, options: VideoOptions = VideoOptions()
 ) -> Path:
     """Write the frame at ``options.t_start`` as a PNG at ``path``: the frame a video of the
-    whole run would show at that time (cameras and charts planned over the whole run)."""
-    Image.fromarray(still_frame(telemetry, scenario, options.t_start, options)).save(path)
+    whole run would show at that time (cameras and charts planned over the whole run),
+    under a temporary name renamed when whole."""
+    from quadsim.sinks.outputs import atomic_file
+
+    image = Image.fromarray(still_frame(telemetry, scenario, options.t_start, options))
+    with atomic_file(Path(path)) as fh:
+        image.save(fh, format="PNG")
     return path
 
 
@@ -599,10 +605,10 @@ def render_video(
         ffmpeg_log_level="error",
         output_params=["-preset", "fast", "-crf", str(CRF), "-movflags", "+faststart"],
     )
-    writer.send(None)
     count = 0
     done = False
     try:
+        writer.send(None)
         for frame in tqdm(
             render_frames(telemetry, scenario, options),
             total=rows.size,
@@ -613,10 +619,28 @@ def render_video(
         ):
             writer.send(np.ascontiguousarray(frame))
             count += 1
-        done = True
-    finally:
         writer.close()
+        done = True
+    except (OSError, RuntimeError) as exc:  # ffmpeg could not write (a broken pipe, its log)
+        raise _encoder_error(path, exc) from None
+    finally:
         if not done:
+            with contextlib.suppress(Exception):
+                writer.close()
             tmp.unlink(missing_ok=True)
-    os.replace(tmp, path)
+    try:
+        os.replace(tmp, path)
+    except OSError as exc:
+        raise _encoder_error(path, exc) from None
     return count
+
+
+def _encoder_error(path: Path, exc: BaseException) -> ConfigError:
+    """One paragraph for a video ffmpeg could not write (full disk, unwritable folder, a
+    name ffmpeg cannot take), naming ``path`` instead of the encoder's dump."""
+    what = exc.strerror if isinstance(exc, OSError) and exc.strerror else type(exc).__name__
+    return ConfigError(
+        f"cannot write the video {path} ({what}; the encoder stopped); nothing was written "
+        "under that name: choose a writable .mp4 path with enough free space",
+        source="--out",
+    )

@@ -4,7 +4,8 @@ of a stage after the loop, creates the file ``FLAG`` and waits there for a signa
 Points: ``metrics``; ``figure:N`` (after the N-th figure is saved) and ``figure-save:N``
 (before it is, with the figure drawn); ``recording`` (the recording logged, not flushed);
 ``video-frame:N`` (after N frames were sent to the encoder) and ``video-end`` (every frame
-sent, the encoder not closed).
+sent, the encoder not closed); ``export`` (the file written under its temporary name, not
+renamed).
 """
 
 from __future__ import annotations
@@ -73,6 +74,18 @@ def _install(point: str, flag: str) -> None:
                 _pause(flag)
 
         video.render_frames = frames
+    elif name == "export":
+        from quadsim.sinks import export
+
+        for fmt in ("csv", "mat", "parquet"):
+            original = getattr(export, f"_write_{fmt}")
+
+            def write(telemetry, fh, run, original=original):
+                original(telemetry, fh, run)
+                fh.flush()
+                _pause(flag)
+
+            setattr(export, f"_write_{fmt}", write)
     else:
         raise SystemExit(f"pause_at: unknown point {point!r}")
 
