@@ -89,7 +89,7 @@ import numpy as np
 from tqdm import tqdm
 
 from quadsim.analysis import cluster
-from quadsim.analysis.sweep_folder import read_rows
+from quadsim.analysis.sweep_folder import check_sweep_out, read_rows, spec_identity
 from quadsim.config.schema import from_mapping, load_yaml, meta
 from quadsim.errors import ConfigError, NotScorableError, QuadsimError, did_you_mean
 from quadsim.sinks.run_folder import folder_lock
@@ -110,6 +110,9 @@ __all__ = [
 
 MAX_WORKERS = max(64, 4 * (os.cpu_count() or 1))
 """Most worker processes ``--workers`` may start."""
+MAX_CASES = 100_000
+"""Most cases one sweep spec may make (refused before any is made: a spec of three
+1000-value axes is 10^9 cases); a larger study is split into several specs."""
 MAX_BATCH = 4096
 """Most worlds ``--batch`` may step together (their telemetry is held at once)."""
 
@@ -253,6 +256,32 @@ class SweepSpec:
             raise ValueError(
                 f"keys varied twice (or also by 'seeds'/'controllers'): {', '.join(dup)}"
             )
+        if self.samples is not None and not self.samples.parameters:
+            raise ValueError(
+                f"samples: count {self.samples.count} draws nothing: 'samples.parameters' "
+                "lists no parameter, so every draw would be the same single case; add "
+                "parameters to draw or remove 'samples'"
+            )
+        count = self.case_count()
+        if count > MAX_CASES:
+            sizes = " x ".join(f"{n} {what}" for what, n in self.axis_sizes())
+            raise ValueError(
+                f"the spec makes {count:,} cases ({sizes}), more than the {MAX_CASES:,} a "
+                "sweep may hold; split it into several specs (or fewer values per axis)"
+            )
+
+    def axis_sizes(self) -> list[tuple[str, int]]:
+        """(what, how many values) of every axis of the case product, in its order."""
+        sizes = [("controllers", len(self.controllers))] if self.controllers else []
+        sizes.append(("seeds", len(self.seeds)))
+        sizes += [(f"values of {'/'.join(a.names)}", len(a.values)) for a in self.grid]
+        if self.samples is not None and self.samples.parameters:
+            sizes.append(("samples", self.samples.count))
+        return sizes
+
+    def case_count(self) -> int:
+        """How many cases :func:`expand_cases` makes, computed without making them."""
+        return math.prod(n for _, n in self.axis_sizes())
 
 
 @dataclass(frozen=True)
@@ -263,6 +292,11 @@ class Case:
     case_id: str
     overrides: tuple[tuple[str, Any], ...]
     """(key, value) pairs in application order; ``controller.name`` and ``seed`` first."""
+
+
+def _identity(spec: SweepSpec, spec_path: str | Path) -> dict[str, str]:
+    """The sweep's identity recorded in its folder (:func:`spec_identity`)."""
+    return spec_identity(spec.name, load_yaml(Path(spec_path)))
 
 
 def load_sweep_spec(path: str | Path) -> tuple[SweepSpec, Path]:
@@ -545,6 +579,7 @@ def run_sweep(
     log = out / "cases.jsonl"
     wanted = {c.case_id for c in cases}
     with folder_lock(out):  # one sweep at a time appends to this folder
+        check_sweep_out(out, _identity(spec, spec_path), str(spec_path))
         done = read_rows(log)
         todo = [c for c in cases if c.case_id not in done]
         with (
@@ -717,6 +752,7 @@ def merge_shards(
     out = Path(out_dir)
     ordered = sorted(rows.values(), key=lambda r: r["index"])
     with folder_lock(out):
+        check_sweep_out(out, _identity(spec, spec_path), str(spec_path))
         tmp = out / "cases.jsonl.partial"
         with open(tmp, "w", encoding="utf-8") as fh:
             fh.writelines(json.dumps(r, allow_nan=False) + "\n" for r in ordered)

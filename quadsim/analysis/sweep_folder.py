@@ -10,13 +10,15 @@ the sweep's completeness marker) is refused with one paragraph, exit status 2.
 from __future__ import annotations
 
 import csv
+import hashlib
 import json
+import os
 from pathlib import Path
 from typing import Any
 
 from quadsim.errors import ConfigError, damaged_folder
 
-__all__ = ["check_sweep_folder", "read_rows"]
+__all__ = ["check_sweep_folder", "check_sweep_out", "read_rows", "spec_identity"]
 
 ROW_FIELDS = {"case_id": str, "index": int, "status": str}
 """Fields every ``cases.jsonl`` row has, with their types."""
@@ -107,3 +109,72 @@ def check_sweep_folder(folder: Path) -> None:
         raise damaged(folder, "summary.json is not a JSON object")
     read_rows(folder / "cases.jsonl")
     _check_results(folder)
+
+
+IDENTITY_NAME = "sweep.json"
+"""What a sweep folder holds: the sweep's name and the hash of its spec (written when the
+sweep starts, checked by every later sweep or merge into the folder)."""
+RUN_FILES = ("complete.json", "run.json", "telemetry.npz")
+"""Files that make a folder a run folder."""
+
+
+def spec_identity(name: str, spec_document: Any) -> dict[str, str]:
+    """The identity of a sweep: its name and the hash of its spec's content (comments and
+    key order aside)."""
+    text = json.dumps(spec_document, sort_keys=True, default=str)
+    return {"sweep": name, "spec_sha256": hashlib.sha256(text.encode()).hexdigest()}
+
+
+def check_sweep_out(folder: Path, identity: dict[str, str], spec_path: str) -> None:
+    """Refuse (ConfigError, exit status 2) an ``--out`` folder that holds something else
+    than this sweep: a run folder, another spec's sweep, a non-empty folder of other
+    files. Then record the identity in it (:data:`IDENTITY_NAME`)."""
+    folder = Path(folder)
+    source = f"--out {folder}"
+    entries = sorted(p.name for p in folder.iterdir()) if folder.is_dir() else []
+    run = [n for n in RUN_FILES if n in entries]
+    if run:
+        raise ConfigError(
+            f"is a run folder ({', '.join(run)}), not a sweep folder; a sweep would mix its "
+            "cases into it: choose another --out",
+            source=source,
+        )
+    held = _held_identity(folder, entries)
+    if held is not None and (
+        held["sweep"] != identity["sweep"]
+        or held["spec_sha256"] not in ("?", identity["spec_sha256"])
+    ):
+        raise ConfigError(
+            f"holds the sweep '{held.get('sweep')}' of another spec "
+            f"({', '.join(n for n in entries if n != '.lock')}), not that of {spec_path} "
+            f"('{identity['sweep']}'); resuming into it would mix the two: choose another --out",
+            source=source,
+        )
+    others = [n for n in entries if n not in (".lock", "cases.jsonl", IDENTITY_NAME)]
+    if held is None and not {"cases.jsonl", "summary.json"} & set(entries) and others:
+        raise ConfigError(
+            f"is a folder that is not empty ({', '.join(others[:5])}) and holds no sweep; "
+            "choose another --out",
+            source=source,
+        )
+    tmp = folder / (IDENTITY_NAME + ".partial")
+    tmp.write_text(json.dumps(identity, indent=2) + "\n", encoding="utf-8")
+    os.replace(tmp, folder / IDENTITY_NAME)
+
+
+def _held_identity(folder: Path, entries: list[str]) -> dict[str, str] | None:
+    """The identity the folder records, else the name its summary gives (an older sweep
+    folder), else None."""
+    for name, keys in ((IDENTITY_NAME, ("sweep", "spec_sha256")), ("summary.json", ("sweep",))):
+        if name not in entries:
+            continue
+        try:
+            value = json.loads((folder / name).read_text(encoding="utf-8"))
+        except (OSError, ValueError) as exc:
+            raise damaged(folder, f"{name} cannot be read as JSON ({exc})") from None
+        if not isinstance(value, dict):
+            raise damaged(folder, f"{name} is not a JSON object")
+        if name == IDENTITY_NAME:
+            return {k: str(value.get(k)) for k in keys}
+        return {"sweep": str(value.get("sweep")), "spec_sha256": "?"}
+    return None

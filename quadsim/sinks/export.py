@@ -172,11 +172,6 @@ def export_run(run_dir: Path | str, format: str = "csv", *, out: Path | str | No
     suffix = FORMATS.get(format, "")
     target = Path(out) if out is not None else folder.path / f"telemetry{suffix}"
     check_path_text(str(target), source="--out")
-    if target.exists() and target.resolve() == (folder.path / "telemetry.npz").resolve():
-        raise ConfigError(
-            f"{target} is the run's own telemetry, which the export reads; choose another --out",
-            source="--out",
-        )
     return export_telemetry(folder.telemetry, target, format, run=run)
 
 

@@ -66,19 +66,25 @@ def check_target(path: Path, source: str = "--out") -> None:
     parent = path.parent
     if not parent.exists():
         raise ConfigError(
-            f"the folder {parent} does not exist; create it or choose another --out",
+            f"cannot write {path}: the folder {parent} does not exist; create it or choose "
+            "another --out",
             source=source,
         )
     if not parent.is_dir():
-        raise ConfigError(f"{parent} is a file, not a folder", source=source)
-    own = (*OUTPUT_NAMES, LOCK_NAME, "metrics.json")
-    if path.name in own and any((parent / n).exists() for n in ("complete.json", "run.json")):
         raise ConfigError(
-            f"{path} is a file of the run folder {parent} (which holds a run: "
-            f"{', '.join(n for n in own if (parent / n).exists())}); writing it would "
-            "destroy the run: choose another --out",
+            f"cannot write {path}: {parent} is a file, not a folder; choose another --out",
             source=source,
         )
+    own = (*OUTPUT_NAMES, LOCK_NAME, "metrics.json")
+    for place in (path, path.resolve()):  # a link to a run's file is refused as the file
+        folder = place.parent
+        if place.name in own and any((folder / n).exists() for n in ("complete.json", "run.json")):
+            raise ConfigError(
+                f"{path} is a file of the run folder {folder} (which holds a run: "
+                f"{', '.join(n for n in own if (folder / n).exists())}); writing it would "
+                "destroy the run: choose another --out",
+                source=source,
+            )
 
 
 @contextlib.contextmanager
