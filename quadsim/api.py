@@ -19,7 +19,7 @@ VehicleController`` (e.g. a user's class wrapped in a lambda), called once per r
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -58,12 +58,49 @@ ControllerLike = None | str | VehicleController | Callable[[Scenario], VehicleCo
 """``None`` (the scenario's controller), a registered name, an instance, or a factory."""
 
 
+def _override_list(overrides: Any) -> list[str]:
+    """``overrides`` as a list of ``KEY.PATH=VALUE`` strings: one string stands for itself;
+    anything but strings is a TypeError naming the parameter."""
+    if isinstance(overrides, str):
+        return [overrides]
+    if isinstance(overrides, bytes | Mapping) or not isinstance(overrides, Iterable):
+        raise TypeError(
+            f"overrides: expected a 'KEY.PATH=VALUE' string or a list of them, got "
+            f"{type(overrides).__name__} {overrides!r:.200}"
+        )
+    items = list(overrides)
+    bad = [o for o in items if not isinstance(o, str)]
+    if bad:
+        raise TypeError(
+            f"overrides: expected 'KEY.PATH=VALUE' strings, got {type(bad[0]).__name__} "
+            f"{bad[0]!r:.200}"
+        )
+    return items
+
+
+def _seed_list(seeds: Any) -> list[int]:
+    """``seeds`` as a non-empty list of integers; TypeError or ValueError naming it."""
+    if isinstance(seeds, str | bytes | Mapping) or not isinstance(seeds, Iterable):
+        raise TypeError(
+            f"seeds: expected a sequence of integers (one world per seed, e.g. range(3)), got "
+            f"{type(seeds).__name__} {seeds!r:.200}"
+        )
+    items = list(seeds)
+    bad = [s for s in items if isinstance(s, bool) or not isinstance(s, int | np.integer)]
+    if bad:
+        raise TypeError(f"seeds: expected integers, got {type(bad[0]).__name__} {bad[0]!r:.200}")
+    if not items:
+        raise ValueError("seeds: expected at least one seed, got none")
+    return [int(s) for s in items]
+
+
 def _load(
     scenario: ScenarioLike,
     overrides: Sequence[str],
     seed: int | None,
     duration: float | None,
 ) -> tuple[Scenario, dict[str, Any] | None]:
+    overrides = _override_list(overrides)
     extra = [f"{k}={v}" for k, v in (("seed", seed), ("duration", duration)) if v is not None]
     if isinstance(scenario, Scenario):
         if overrides:
@@ -80,7 +117,7 @@ def _load(
 def load(
     scenario: ScenarioLike,
     *,
-    overrides: Sequence[str] = (),
+    overrides: str | Sequence[str] = (),
     seed: int | None = None,
     duration: float | None = None,
 ) -> Scenario:
@@ -115,7 +152,7 @@ def run(
     scenario: ScenarioLike,
     *,
     controller: ControllerLike = None,
-    overrides: Sequence[str] = (),
+    overrides: str | Sequence[str] = (),
     seed: int | None = None,
     duration: float | None = None,
     out: Path | str | None = None,
@@ -129,7 +166,8 @@ def run(
     controller:
         See :data:`ControllerLike`; a name is applied as ``controller.name=<name>``.
     overrides:
-        ``KEY.PATH=VALUE`` strings, exactly as ``quadsim scenario --set``.
+        ``KEY.PATH=VALUE`` strings, exactly as ``quadsim scenario --set`` (or one such
+        string).
     seed, duration:
         Shorthands for the ``seed`` and ``duration`` (s) overrides.
     out:
@@ -140,6 +178,7 @@ def run(
     -------
     :class:`quadsim.sim.result.RunResult`; ``status`` says whether it ran to the end.
     """
+    overrides = _override_list(overrides)
     if isinstance(controller, str):
         overrides = [*overrides, f"controller.name={controller}"]
         controller = None
@@ -163,7 +202,7 @@ def run_many(
     *,
     seeds: Sequence[int],
     controller: str | None = None,
-    overrides: Sequence[str] = (),
+    overrides: str | Sequence[str] = (),
     duration: float | None = None,
     telemetry: str | TelemetryOptions = "compact",
     nthread: int = 0,
@@ -198,9 +237,10 @@ def run_many(
     -------
     list of RunResult, one per seed.
     """
+    overrides = _override_list(overrides)
     if controller is not None:
         overrides = [*overrides, f"controller.name={controller}"]
-    scenarios = [_load(scenario, overrides, seed, duration)[0] for seed in seeds]
+    scenarios = [_load(scenario, overrides, seed, duration)[0] for seed in _seed_list(seeds)]
     options = {"compact": COMPACT, "full": FULL}.get(telemetry, telemetry)  # type: ignore[arg-type]
     if not isinstance(options, TelemetryOptions):
         raise ValueError(
@@ -258,7 +298,7 @@ def compare_controllers(
     scenario: ScenarioLike,
     controllers: Sequence[ControllerLike] | Mapping[str, ControllerLike],
     *,
-    overrides: Sequence[str] = (),
+    overrides: str | Sequence[str] = (),
     seed: int | None = None,
     duration: float | None = None,
 ) -> dict[str, RunResult]:

@@ -11,6 +11,8 @@ from pathlib import Path
 
 import numpy as np
 
+from controllers.settings.finite import check_finite
+
 __all__ = [
     "EULER_STABILITY_LIMIT",
     "N_INPUTS",
@@ -81,6 +83,7 @@ class AdrcGains:
     """Discrete LESO form, ``"zoh"`` or ``"euler"`` (:data:`OBSERVER_FORMS`)."""
 
     def __post_init__(self) -> None:
+        check_finite(self)
         for label in ("kp", "kd"):
             value = getattr(self, label)
             if not (math.isfinite(value) and value >= 0.0):
@@ -147,6 +150,7 @@ class AdaptiveGainConfig:
     """Units of the channel output; the error at which adaptation runs at half its peak rate."""
 
     def __post_init__(self) -> None:
+        check_finite(self)
         for label in ("gamma_p", "gamma_d", "sigma_p", "sigma_d", "kd_min", "e_deadzone"):
             value = getattr(self, label)
             if not (math.isfinite(value) and value >= 0.0):
@@ -216,6 +220,7 @@ class RbfConfig:
     """Optional ``.npz`` warm start (arrays ``w_in``, ``w_out``); overrides the seed."""
 
     def __post_init__(self) -> None:
+        check_finite(self)
         if not (isinstance(self.hidden, int) and self.hidden >= 1):
             raise ValueError(f"RbfConfig: hidden must be an integer >= 1, got {self.hidden!r}")
         for label in ("output_scale", "weight_bound"):
@@ -333,6 +338,9 @@ class PidGains:
     """Lower output limit, units of u."""
     u_max: float = math.inf
     """Upper output limit, units of u."""
+
+    def __post_init__(self) -> None:
+        check_finite(self)
 
 
 def check_pid(gains: PidGains, *, dt: float, name: str = "") -> None:

@@ -5,6 +5,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from controllers.settings.finite import check_finite
+
 __all__ = ["LandingConfig"]
 
 
@@ -50,6 +52,7 @@ class LandingConfig:
     the COM, radius 0.02 m)."""
 
     def __post_init__(self) -> None:
+        check_finite(self)
         positive = (
             "approach_height",
             "approach_time",

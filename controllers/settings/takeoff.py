@@ -5,6 +5,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from controllers.settings.finite import check_finite
+
 __all__ = ["PIVOT_MIXERS", "TAKEOFF_MODES", "TakeoffConfig"]
 
 TAKEOFF_MODES = ("normal", "pivot")
@@ -112,6 +114,7 @@ class TakeoffConfig:
     foot[2] (``models/quadrotor.xml``)."""
 
     def __post_init__(self) -> None:
+        check_finite(self)
         if self.mode not in TAKEOFF_MODES:
             raise ValueError(f"takeoff mode must be one of {TAKEOFF_MODES}, got {self.mode!r}")
         if self.pivot_mixer not in PIVOT_MIXERS:

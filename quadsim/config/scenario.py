@@ -356,6 +356,12 @@ class Scenario:
                 "'landing' needs 'reference.relative_to: deck_tracked' and an enabled deck "
                 "(the controller knows the deck only through the tracked reference)"
             )
+        if not self.landing.start < self.duration:
+            raise ValueError(
+                f"'landing.start' = {self.landing.start:g} s is not before the run's end, "
+                f"'duration' = {self.duration:g} s: the landing would never begin; start it "
+                "earlier or run longer"
+            )
         times = np.linspace(self.landing.start, max(self.duration, self.landing.start), 201)
         offset = self.landing_offset
         axes = (self.reference.x, self.reference.y, self.reference.z)
@@ -451,6 +457,14 @@ def apply_override(document: dict[str, Any], assignment: str) -> dict[str, Any]:
     for i, part in enumerate(parts[:-1]):
         node = _child(node, part, ".".join(parts[: i + 1]), create=True)
     last = parts[-1]
+    if not isinstance(node, dict | list):
+        where = ".".join(parts[:-1])
+        raise ConfigError(
+            f"cannot set '{last}' inside '{where}', which holds the value {node!r}, not a "
+            f"mapping; set '{where}={value!r}' to replace the value, or check the key path",
+            source="--set",
+            key=key,
+        )
     if isinstance(node, list):
         index = _index(node, last, key)
         node[index] = value

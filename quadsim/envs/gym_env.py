@@ -102,8 +102,20 @@ class DeckTakeoffEnv(gymnasium.Env):
         self._renderer = None
 
     def forces(self, action: np.ndarray) -> np.ndarray:
-        """(4,) N rotor commands of ``action`` (module docstring)."""
-        a = np.clip(np.asarray(action, dtype=np.float64).reshape(4), -1.0, 1.0)
+        """(4,) N rotor commands of ``action`` (module docstring): a (4,) array, clipped to
+        [-1, 1]; a non-finite entry stays non-finite, so the episode ends as diverged."""
+        try:
+            a = np.asarray(action, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise ValueError(
+                f"action: expected 4 numbers (one per rotor, in [-1, 1]), got {action!r:.200}"
+            ) from None
+        if a.shape != (4,):
+            raise ValueError(
+                f"action: expected shape (4,) (one value per rotor, in [-1, 1]), got shape "
+                f"{a.shape}"
+            )
+        a = np.where(np.isfinite(a), np.clip(a, -1.0, 1.0), np.nan)
         return (a + 1.0) / 2.0 * self._thrust_max
 
     def _episode(self) -> Episode:

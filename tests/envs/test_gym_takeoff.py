@@ -68,7 +68,7 @@ def test_action_maps_to_the_rotor_range_and_is_clipped_outside() -> None:
     np.testing.assert_allclose(env.forces(np.array([-1.0, 0.0, 0.5, 1.0])),
                                [0.0, t_max / 2, 0.75 * t_max, t_max], rtol=1e-3)  # fmt: skip
     inside, _ = _rollout(env, np.tile([1.0, -1.0, 1.0, -1.0], (20, 1)))
-    outside, _ = _rollout(env, np.tile([7.0, -3.0, 1.5, -np.inf], (20, 1)))
+    outside, _ = _rollout(env, np.tile([7.0, -3.0, 1.5, -50.0], (20, 1)))
     np.testing.assert_array_equal(inside, outside)
 
 
