@@ -89,7 +89,12 @@ import numpy as np
 from tqdm import tqdm
 
 from quadsim.analysis import cluster
-from quadsim.analysis.sweep_folder import check_sweep_out, read_rows, spec_identity
+from quadsim.analysis.sweep_folder import (
+    check_sweep_out,
+    read_rows,
+    record_identity,
+    spec_identity,
+)
 from quadsim.config.schema import from_mapping, load_yaml, meta
 from quadsim.errors import ConfigError, NotScorableError, QuadsimError, did_you_mean
 from quadsim.sinks.run_folder import folder_lock
@@ -579,7 +584,8 @@ def run_sweep(
     log = out / "cases.jsonl"
     wanted = {c.case_id for c in cases}
     with folder_lock(out):  # one sweep at a time appends to this folder
-        check_sweep_out(out, _identity(spec, spec_path), str(spec_path))
+        identity = _identity(spec, spec_path)
+        check_sweep_out(out, identity, str(spec_path))
         done = read_rows(log)
         todo = [c for c in cases if c.case_id not in done]
         with (
@@ -589,6 +595,7 @@ def run_sweep(
                 total=len(cases), initial=len(cases) - len(todo), unit="run", disable=not progress
             ) as bar,
         ):
+            record_identity(out, identity)  # the executor is up: the sweep starts
             rows = _execute(pool, _worker_base(base, scheduler), spec.overrides, todo, batch)
             _record(rows, fh, bar, done)
         rows = sorted(
@@ -752,7 +759,9 @@ def merge_shards(
     out = Path(out_dir)
     ordered = sorted(rows.values(), key=lambda r: r["index"])
     with folder_lock(out):
-        check_sweep_out(out, _identity(spec, spec_path), str(spec_path))
+        identity = _identity(spec, spec_path)
+        check_sweep_out(out, identity, str(spec_path))
+        record_identity(out, identity)
         tmp = out / "cases.jsonl.partial"
         with open(tmp, "w", encoding="utf-8") as fh:
             fh.writelines(json.dumps(r, allow_nan=False) + "\n" for r in ordered)

@@ -18,7 +18,13 @@ from typing import Any
 
 from quadsim.errors import ConfigError, damaged_folder
 
-__all__ = ["check_sweep_folder", "check_sweep_out", "read_rows", "spec_identity"]
+__all__ = [
+    "check_sweep_folder",
+    "check_sweep_out",
+    "read_rows",
+    "record_identity",
+    "spec_identity",
+]
 
 ROW_FIELDS = {"case_id": str, "index": int, "status": str}
 """Fields every ``cases.jsonl`` row has, with their types."""
@@ -128,7 +134,7 @@ def spec_identity(name: str, spec_document: Any) -> dict[str, str]:
 def check_sweep_out(folder: Path, identity: dict[str, str], spec_path: str) -> None:
     """Refuse (ConfigError, exit status 2) an ``--out`` folder that holds something else
     than this sweep: a run folder, another spec's sweep, a non-empty folder of other
-    files. Then record the identity in it (:data:`IDENTITY_NAME`)."""
+    files (:func:`record_identity` then records this sweep's)."""
     folder = Path(folder)
     source = f"--out {folder}"
     entries = sorted(p.name for p in folder.iterdir()) if folder.is_dir() else []
@@ -157,9 +163,13 @@ def check_sweep_out(folder: Path, identity: dict[str, str], spec_path: str) -> N
             "choose another --out",
             source=source,
         )
-    tmp = folder / (IDENTITY_NAME + ".partial")
+
+
+def record_identity(folder: Path, identity: dict[str, str]) -> None:
+    """Write the sweep's identity into its folder (:data:`IDENTITY_NAME`), atomically."""
+    tmp = Path(folder) / (IDENTITY_NAME + ".partial")
     tmp.write_text(json.dumps(identity, indent=2) + "\n", encoding="utf-8")
-    os.replace(tmp, folder / IDENTITY_NAME)
+    os.replace(tmp, Path(folder) / IDENTITY_NAME)
 
 
 def _held_identity(folder: Path, entries: list[str]) -> dict[str, str] | None:
