@@ -611,7 +611,9 @@ def _open_log(log: Path, done: dict[str, dict[str, Any]]) -> Iterator[TextIO]:
     """``cases.jsonl`` opened to append, its folder made and a torn last line dropped."""
     log.parent.mkdir(parents=True, exist_ok=True)
     if log.exists() and not log.read_bytes().endswith(b"\n"):  # torn tail of a killed run
-        log.write_text("".join(json.dumps(r, allow_nan=False) + "\n" for r in done.values()))
+        tmp = log.with_name(log.name + ".partial")  # rewritten whole, or not at all
+        tmp.write_text("".join(json.dumps(r, allow_nan=False) + "\n" for r in done.values()))
+        os.replace(tmp, log)
     with open(log, "a", encoding="utf-8") as fh:
         yield fh
 

@@ -285,8 +285,11 @@ def write_recording_file(args: argparse.Namespace, result: RunResult, out_dir: P
     from quadsim.sinks.recording import write_recording
 
     tmp = out_dir / "run.partial.rrd"
-    write_recording(result.telemetry, result.scenario, tmp, scene_rate=args.rerun_rate)
-    os.replace(tmp, out_dir / RECORDING_NAME)
+    try:
+        write_recording(result.telemetry, result.scenario, tmp, scene_rate=args.rerun_rate)
+        os.replace(tmp, out_dir / RECORDING_NAME)
+    finally:
+        tmp.unlink(missing_ok=True)
     return [RECORDING_NAME]
 
 
@@ -419,7 +422,12 @@ def _recording_path(run_dir: Path) -> Path:
     if not path.is_file():
         from quadsim.sinks.recording import write_recording
 
-        write_recording(telemetry, scenario, path)
+        tmp = run_dir / "run.partial.rrd"  # renamed when whole
+        try:
+            write_recording(telemetry, scenario, tmp)
+            os.replace(tmp, path)
+        finally:
+            tmp.unlink(missing_ok=True)
         print(f"recording  {path} (written from telemetry.npz)")
     return path
 

@@ -137,3 +137,64 @@ def test_overwrite_keeps_what_quadsim_did_not_write(
         capsys,
     )
     assert code == 0 and (out / "notes.txt").read_text() == "mine"
+
+
+def _gl_or_skip() -> None:
+    from quadsim.sinks import gl
+
+    try:
+        gl.configure(quiet=True)
+    except gl.GLUnavailableError as exc:
+        pytest.skip(f"no OpenGL backend here: {exc}")
+
+
+@pytest.mark.parametrize("error", [KeyboardInterrupt, BrokenPipeError])
+def test_a_render_that_stops_leaves_no_video(
+    pristine_run: Path, tmp_path: Path, capsys, monkeypatch, error: type[BaseException]
+) -> None:
+    _gl_or_skip()
+    from quadsim.sinks import video
+
+    original = video.render_frames
+
+    def frames(*args, **kwargs):
+        for i, frame in enumerate(original(*args, **kwargs)):
+            if i == 1:  # the run has two frames
+                raise error(32, "Broken pipe") if error is BrokenPipeError else error()
+            yield frame
+
+    monkeypatch.setattr(video, "render_frames", frames)
+    target = tmp_path / "v.mp4"
+    code, err = run_cli(
+        [
+            "render",
+            str(pristine_run),
+            "--out",
+            str(target),
+            "--width",
+            "64",
+            "--height",
+            "48",
+            "--quiet",
+        ],
+        capsys,
+    )
+    if error is KeyboardInterrupt:
+        assert code == 130 and "Traceback" not in err
+    else:
+        assert_user_error(code, err, str(target), "Broken pipe")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_view_writes_the_recording_whole_or_not_at_all(
+    pristine_run: Path, tmp_path: Path, capsys, monkeypatch
+) -> None:
+    run = _copy(pristine_run, tmp_path)
+
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr("quadsim.sinks.recording._log_run", interrupted)
+    code, _ = run_cli(["view", str(run)], capsys)
+    assert code == 130
+    assert not (run / "run.rrd").exists() and not list(run.glob("*.partial*"))
