@@ -198,12 +198,14 @@ def _cmd_scenario(args: argparse.Namespace) -> int:
     if result.status is RunStatus.INTERRUPTED:
         print("quadsim: interrupted; run the same command again to start over", file=sys.stderr)
         return 130
+    if signals.received() is not None:  # came as the last output was being recorded
+        print(
+            f"quadsim: interrupted by {signals.signal_text(signals.received())} after every "
+            f"output was written; {out_dir} is complete",
+            file=sys.stderr,
+        )
+        return 130
     return 0 if result.status is RunStatus.OK else 1
-
-
-STAGE_FILES = {"figures": "plots", "recording": sinks.RECORDING_NAME}
-"""The output of the stages written under a temporary name here (the video's own writer
-renames its file)."""
 
 
 def _write_outputs(args: argparse.Namespace, result, document: dict, out_dir: Path):
@@ -226,7 +228,7 @@ def _write_outputs(args: argparse.Namespace, result, document: dict, out_dir: Pa
     plan += ["stream"] if args.rerun_spawn or args.rerun_connect else []
     plan += ["video"] if args.video else []
     stages = run_folder.Stages(out_dir, str(result.status), ["telemetry", *plan])
-    with contextlib.suppress(KeyboardInterrupt), signals.deferred():
+    with _quietly():
         write_run(result, document, out_dir, complete=False)
         stages.set("telemetry", "done")
     metrics: dict = {}
@@ -247,11 +249,11 @@ def _write_outputs(args: argparse.Namespace, result, document: dict, out_dir: Pa
                 stages.interrupt(name, received)
             break
         if loop_stopped and name != "metrics":
-            with signals.deferred():
+            with _quietly():
                 stages.set(name, "skipped: the run was interrupted")
             continue
         if name == "figures" and result.telemetry.rows == 0:
-            with signals.deferred():
+            with _quietly():
                 stages.set(name, "skipped: no rows to draw")
             continue
         try:
@@ -260,16 +262,23 @@ def _write_outputs(args: argparse.Namespace, result, document: dict, out_dir: Pa
             extra += work[name]()
         except BaseException as exc:
             received = signals.received()
-            _discard(out_dir, STAGE_FILES.get(name))
+            _discard(out_dir)
             with signals.deferred():
                 if received is None or isinstance(exc, SystemExit):
                     stages.set(name, f"failed: {type(exc).__name__}: {exc}"[:300])
                     raise
                 stages.interrupt(name, received)
             continue
-        with signals.deferred():
+        with _quietly():  # a signal now stops the next stage
             stages.set(name, "done")
     return metrics, extra, stages
+
+
+@contextlib.contextmanager
+def _quietly():
+    """A block no signal cuts short; one that came during it is left for the next stage."""
+    with contextlib.suppress(KeyboardInterrupt), signals.deferred():
+        yield
 
 
 def _metrics_stage(result, out_dir: Path, metrics: dict) -> list[str]:
@@ -293,7 +302,7 @@ def _figures_stage(result, out_dir: Path) -> list[str]:
     return [f"plots/ ({len(figures)} PNG)"]
 
 
-def _discard(out_dir: Path, name: str | None) -> None:
+def _discard(out_dir: Path) -> None:
     """Remove what an unfinished stage left: its temporary output."""
     import shutil
 
