@@ -920,7 +920,7 @@ def run_sweep_command(args: argparse.Namespace) -> int:
         raise ConfigError(f"got {args.workers}, need 1 to {MAX_WORKERS}", source="--workers")
     if not 1 <= args.batch <= MAX_BATCH:
         raise ConfigError(f"got {args.batch}, need 1 to {MAX_BATCH}", source="--batch")
-    if not args.scheduler_timeout > 0:
+    if not (args.scheduler_timeout > 0 and math.isfinite(args.scheduler_timeout)):
         raise ConfigError(
             f"got {args.scheduler_timeout}, need a number of seconds > 0",
             source="--scheduler-timeout",

@@ -243,6 +243,25 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
     view.add_argument("--at", type=_finite, help="simulated time for --screenshot, s (default end)")
 
 
+MAX_FRAMES = 1_000_000
+"""Most frames one video may have (9 h at 30 fps), checked before any is rendered."""
+
+
+def check_frames(telemetry: Telemetry, options: VideoOptions) -> None:
+    """ConfigError (exit 2) for a video of more than :data:`MAX_FRAMES` frames, counted from
+    the time window, ``--fps`` and ``--speed`` without making them."""
+    end = float(telemetry["time"][-1]) if telemetry.rows else 0.0
+    t_end = end if options.t_end is None else min(options.t_end, end)
+    frames = max(t_end - options.t_start, 0.0) * options.fps / options.speed + 1
+    if frames > MAX_FRAMES:
+        raise ConfigError(
+            f"the video would have {frames:,.0f} frames ({t_end - options.t_start:g} s simulated "
+            f"at --fps {options.fps:g} and --speed {options.speed:g}), more than the "
+            f"{MAX_FRAMES:,} allowed; lower --fps, raise --speed or shorten --t-start/--t-end",
+            source="command line",
+        )
+
+
 def _video_options(args: argparse.Namespace) -> VideoOptions:
     from quadsim.sinks.video import VideoOptions
 
@@ -333,6 +352,7 @@ def run_video(args: argparse.Namespace, result: RunResult, out_dir: Path) -> str
     from quadsim.sinks.video import render_video
 
     name = video_name(args.camera)
+    check_frames(result.telemetry, _video_options(args))
     render_video(
         result.telemetry,
         result.scenario,
@@ -391,6 +411,7 @@ def _cmd_render(args: argparse.Namespace) -> int:
         render_still(telemetry, scenario, out, options)
         print(f"still      {out} (t = {options.t_start:g} s, camera {options.camera})")
         return 0
+    check_frames(telemetry, options)
     start = time.perf_counter()
     frames = render_video(telemetry, scenario, out, options, progress=not args.quiet)
     elapsed = time.perf_counter() - start

@@ -181,3 +181,20 @@ def test_export_to_a_place_that_cannot_take_it_is_one_paragraph(
     if fragment:
         assert fragment in text
     assert "Reader needs" not in text and "Traceback" not in text
+
+
+@pytest.mark.parametrize(
+    "argv", [["--fps", "1e9"], ["--speed", "1e-9"], ["--fps", "1e6", "--speed", "0.01"]]
+)
+def test_a_video_of_too_many_frames_is_refused_before_rendering(
+    pristine_run: Path, tmp_path: Path, capsys, monkeypatch, argv: list[str]
+) -> None:
+    def never(*args, **kwargs):
+        raise AssertionError("rendered although the video is too long")
+
+    monkeypatch.setattr("quadsim.sinks.video.render_video", never)
+    monkeypatch.setattr("quadsim.sinks.gl.configure", lambda **kwargs: "egl")
+    code, err = run_cli(
+        ["render", str(pristine_run), "--out", str(tmp_path / "v.mp4"), *argv], capsys
+    )
+    assert_user_error(code, err, "frames", "1,000,000")
