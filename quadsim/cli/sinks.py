@@ -454,6 +454,10 @@ def _recording_path(run_dir: Path) -> Path:
 
 
 def _cmd_view(args: argparse.Namespace) -> int:
+    if args.screenshot is not None:
+        from quadsim.sinks.outputs import check_target
+
+        check_target(args.screenshot, source="--screenshot")
     path = _recording_path(args.run_dir)
     viewer = viewer_executable()
     if args.screenshot is not None:

@@ -138,21 +138,25 @@ def test_export_over_a_run_folders_own_file_is_refused(
 
 
 @pytest.mark.parametrize(
-    ("out", "fragment"),
+    ("command", "out", "fragment"),
     [
-        ("{run}/telemetry.npz", "destroy the run"),
-        ("{run}/run.json", "destroy the run"),
-        ("{run}/notes.npz", "not .npz"),
-        ("{run}", "is a folder"),
-        ("{tmp}/missing/v.mp4", "does not exist"),
-        ("/dev/null", "device or special file"),
+        ("render", "{run}/telemetry.npz", "destroy the run"),
+        ("render", "{run}/run.json", "destroy the run"),
+        ("render", "{run}/notes.npz", "not .npz"),
+        ("render", "{run}", "is a folder"),
+        ("render", "{tmp}/missing/v.mp4", "does not exist"),
+        ("render", "/dev/null", "device or special file"),
+        ("view", "{tmp}/missing/s.png", "does not exist"),
+        ("view", "{tmp}", "is a folder"),
+        ("view", "{run}/run.json", "destroy the run"),
     ],
 )
 def test_render_into_a_place_that_cannot_take_it_is_one_paragraph(
-    pristine_run: Path, tmp_path: Path, capsys, out: str, fragment: str
+    pristine_run: Path, tmp_path: Path, capsys, command: str, out: str, fragment: str
 ) -> None:
     target = out.format(run=pristine_run, tmp=tmp_path)
-    code, err = run_cli(["render", str(pristine_run), "--out", target, "--overwrite"], capsys)
+    option = ["--out", target, "--overwrite"] if command == "render" else ["--screenshot", target]
+    code, err = run_cli([command, str(pristine_run), *option], capsys)
     assert_user_error(code, err, target, fragment)
 
 
