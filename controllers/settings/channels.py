@@ -83,7 +83,6 @@ class AdrcGains:
     """Discrete LESO form, ``"zoh"`` or ``"euler"`` (:data:`OBSERVER_FORMS`)."""
 
     def __post_init__(self) -> None:
-        check_finite(self)
         for label in ("kp", "kd"):
             value = getattr(self, label)
             if not (math.isfinite(value) and value >= 0.0):
@@ -106,6 +105,7 @@ class AdrcGains:
             raise ValueError(
                 f"AdrcGains: observer must be one of {OBSERVER_FORMS}, got {self.observer!r}"
             )
+        check_finite(self, unused=() if self.td else ("r", "h0"))
 
 
 def check_channel(gains: AdrcGains, *, dt: float, name: str = "") -> None:
@@ -150,7 +150,6 @@ class AdaptiveGainConfig:
     """Units of the channel output; the error at which adaptation runs at half its peak rate."""
 
     def __post_init__(self) -> None:
-        check_finite(self)
         for label in ("gamma_p", "gamma_d", "sigma_p", "sigma_d", "kd_min", "e_deadzone"):
             value = getattr(self, label)
             if not (math.isfinite(value) and value >= 0.0):
@@ -169,6 +168,7 @@ class AdaptiveGainConfig:
                 f"AdaptiveGainConfig: need kd_min <= kd_max < inf, "
                 f"got [{self.kd_min}, {self.kd_max}]"
             )
+        check_finite(self)
 
 
 def check_adaptation(config: AdaptiveGainConfig, *, kp0: float, kd0: float, dt: float) -> None:
@@ -220,7 +220,6 @@ class RbfConfig:
     """Optional ``.npz`` warm start (arrays ``w_in``, ``w_out``); overrides the seed."""
 
     def __post_init__(self) -> None:
-        check_finite(self)
         if not (isinstance(self.hidden, int) and self.hidden >= 1):
             raise ValueError(f"RbfConfig: hidden must be an integer >= 1, got {self.hidden!r}")
         for label in ("output_scale", "weight_bound"):
@@ -237,6 +236,7 @@ class RbfConfig:
                 f"RbfConfig: input_scale must be three positive numbers (e1, e2, y1), "
                 f"got {self.input_scale!r}"
             )
+        check_finite(self)
 
 
 def load_weights(path: str | Path, hidden: int) -> tuple[np.ndarray, np.ndarray]:

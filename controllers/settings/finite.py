@@ -22,10 +22,13 @@ def _bad(value: Any) -> bool:
     return False
 
 
-def check_finite(settings: Any) -> None:
+def check_finite(settings: Any, unused: tuple[str, ...] = ()) -> None:
     """``ValueError`` naming the first number field of the dataclass ``settings`` (a tuple's
-    items included) that is NaN or infinite; :data:`INFINITE_ALLOWED` may be +-inf."""
+    items included) that is NaN or infinite; :data:`INFINITE_ALLOWED` may be +-inf, the
+    fields ``unused`` (by the settings as given, e.g. a switched-off filter's) anything."""
     for field in dataclasses.fields(settings):
+        if field.name in unused:
+            continue
         value = getattr(settings, field.name)
         if field.name in INFINITE_ALLOWED:
             if isinstance(value, float) and math.isnan(value):

@@ -52,7 +52,6 @@ class LandingConfig:
     the COM, radius 0.02 m)."""
 
     def __post_init__(self) -> None:
-        check_finite(self)
         positive = (
             "approach_height",
             "approach_time",
@@ -78,3 +77,4 @@ class LandingConfig:
                 "landing approach_height must be at least descent_speed * descent_ramp / 2 "
                 f"(the height the speed ramp takes), got {self.approach_height}"
             )
+        check_finite(self)

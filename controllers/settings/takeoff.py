@@ -114,7 +114,6 @@ class TakeoffConfig:
     foot[2] (``models/quadrotor.xml``)."""
 
     def __post_init__(self) -> None:
-        check_finite(self)
         if self.mode not in TAKEOFF_MODES:
             raise ValueError(f"takeoff mode must be one of {TAKEOFF_MODES}, got {self.mode!r}")
         if self.pivot_mixer not in PIVOT_MIXERS:
@@ -171,3 +170,4 @@ class TakeoffConfig:
                 raise ValueError(f"takeoff {name} must be > 0 rad/s, got {getattr(self, name)}")
         if not self.hold_time >= 0.0:
             raise ValueError(f"takeoff hold_time must be >= 0 s, got {self.hold_time}")
+        check_finite(self)

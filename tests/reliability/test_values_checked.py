@@ -42,7 +42,7 @@ def _cases():
     yield TakeoffConfig, {}, "foot"
     yield LandingConfig, {}, "wait_max"
     yield LandingConfig, {}, "start"
-    yield AdrcGains, ADRC, "r"
+    yield AdrcGains, {**ADRC, "td": True}, "r"
     yield AdaptiveGainConfig, ADAPT, "e_scale"
     yield RbfConfig, {}, "leakage"
     yield RbfConfig, {}, "input_scale"
