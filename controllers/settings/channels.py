@@ -11,6 +11,8 @@ from pathlib import Path
 
 import numpy as np
 
+from controllers.settings.finite import check_finite
+
 __all__ = [
     "EULER_STABILITY_LIMIT",
     "N_INPUTS",
@@ -103,6 +105,7 @@ class AdrcGains:
             raise ValueError(
                 f"AdrcGains: observer must be one of {OBSERVER_FORMS}, got {self.observer!r}"
             )
+        check_finite(self, unused=() if self.td else ("r", "h0"))
 
 
 def check_channel(gains: AdrcGains, *, dt: float, name: str = "") -> None:
@@ -165,6 +168,7 @@ class AdaptiveGainConfig:
                 f"AdaptiveGainConfig: need kd_min <= kd_max < inf, "
                 f"got [{self.kd_min}, {self.kd_max}]"
             )
+        check_finite(self)
 
 
 def check_adaptation(config: AdaptiveGainConfig, *, kp0: float, kd0: float, dt: float) -> None:
@@ -230,6 +234,7 @@ class RbfConfig:
                 f"RbfConfig: input_scale must be three positive numbers (e1, e2, y1), "
                 f"got {self.input_scale!r}"
             )
+        check_finite(self)
 
 
 def load_weights(path: str | Path, hidden: int) -> tuple[np.ndarray, np.ndarray]:
@@ -331,6 +336,9 @@ class PidGains:
     """Lower output limit, units of u."""
     u_max: float = math.inf
     """Upper output limit, units of u."""
+
+    def __post_init__(self) -> None:
+        check_finite(self)
 
 
 def check_pid(gains: PidGains, *, dt: float, name: str = "") -> None:

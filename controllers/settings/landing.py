@@ -5,6 +5,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from controllers.settings.finite import check_finite
+
 __all__ = ["LandingConfig"]
 
 
@@ -75,3 +77,4 @@ class LandingConfig:
                 "landing approach_height must be at least descent_speed * descent_ramp / 2 "
                 f"(the height the speed ramp takes), got {self.approach_height}"
             )
+        check_finite(self)

@@ -5,6 +5,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from controllers.settings.finite import check_finite
+
 __all__ = ["PIVOT_MIXERS", "TAKEOFF_MODES", "TakeoffConfig"]
 
 TAKEOFF_MODES = ("normal", "pivot")
@@ -168,3 +170,4 @@ class TakeoffConfig:
                 raise ValueError(f"takeoff {name} must be > 0 rad/s, got {getattr(self, name)}")
         if not self.hold_time >= 0.0:
             raise ValueError(f"takeoff hold_time must be >= 0 s, got {self.hold_time}")
+        check_finite(self)

@@ -64,17 +64,22 @@ from __future__ import annotations
 
 import argparse
 import csv
+import ctypes
 import functools
 import hashlib
 import itertools
 import json
 import math
+import multiprocessing
+import multiprocessing.connection
 import os
 import shlex
+import signal
 import sys
+import threading
 from collections.abc import Iterable, Iterator, Sequence
 from concurrent.futures import BrokenExecutor, Executor, ProcessPoolExecutor, as_completed
-from contextlib import AbstractContextManager, contextmanager, nullcontext
+from contextlib import AbstractContextManager, contextmanager, nullcontext, suppress
 from dataclasses import dataclass, field
 from multiprocessing import get_context
 from pathlib import Path
@@ -84,7 +89,12 @@ import numpy as np
 from tqdm import tqdm
 
 from quadsim.analysis import cluster
-from quadsim.analysis.sweep_folder import read_rows
+from quadsim.analysis.sweep_folder import (
+    check_sweep_out,
+    read_rows,
+    record_identity,
+    spec_identity,
+)
 from quadsim.config.schema import from_mapping, load_yaml, meta
 from quadsim.errors import ConfigError, NotScorableError, QuadsimError, did_you_mean
 from quadsim.sinks.progress import wanted
@@ -106,6 +116,9 @@ __all__ = [
 
 MAX_WORKERS = max(64, 4 * (os.cpu_count() or 1))
 """Most worker processes ``--workers`` may start."""
+MAX_CASES = 100_000
+"""Most cases one sweep spec may make (refused before any is made: a spec of three
+1000-value axes is 10^9 cases); a larger study is split into several specs."""
 MAX_BATCH = 4096
 """Most worlds ``--batch`` may step together (their telemetry is held at once)."""
 
@@ -249,6 +262,32 @@ class SweepSpec:
             raise ValueError(
                 f"keys varied twice (or also by 'seeds'/'controllers'): {', '.join(dup)}"
             )
+        if self.samples is not None and not self.samples.parameters:
+            raise ValueError(
+                f"samples: count {self.samples.count} draws nothing: 'samples.parameters' "
+                "lists no parameter, so every draw would be the same single case; add "
+                "parameters to draw or remove 'samples'"
+            )
+        count = self.case_count()
+        if count > MAX_CASES:
+            sizes = " x ".join(f"{n} {what}" for what, n in self.axis_sizes())
+            raise ValueError(
+                f"the spec makes {count:,} cases ({sizes}), more than the {MAX_CASES:,} a "
+                "sweep may hold; split it into several specs (or fewer values per axis)"
+            )
+
+    def axis_sizes(self) -> list[tuple[str, int]]:
+        """(what, how many values) of every axis of the case product, in its order."""
+        sizes = [("controllers", len(self.controllers))] if self.controllers else []
+        sizes.append(("seeds", len(self.seeds)))
+        sizes += [(f"values of {'/'.join(a.names)}", len(a.values)) for a in self.grid]
+        if self.samples is not None and self.samples.parameters:
+            sizes.append(("samples", self.samples.count))
+        return sizes
+
+    def case_count(self) -> int:
+        """How many cases :func:`expand_cases` makes, computed without making them."""
+        return math.prod(n for _, n in self.axis_sizes())
 
 
 @dataclass(frozen=True)
@@ -259,6 +298,11 @@ class Case:
     case_id: str
     overrides: tuple[tuple[str, Any], ...]
     """(key, value) pairs in application order; ``controller.name`` and ``seed`` first."""
+
+
+def _identity(spec: SweepSpec, spec_path: str | Path) -> dict[str, str]:
+    """The sweep's identity recorded in its folder (:func:`spec_identity`)."""
+    return spec_identity(spec.name, load_yaml(Path(spec_path)))
 
 
 def load_sweep_spec(path: str | Path) -> tuple[SweepSpec, Path]:
@@ -541,6 +585,8 @@ def run_sweep(
     log = out / "cases.jsonl"
     wanted = {c.case_id for c in cases}
     with folder_lock(out):  # one sweep at a time appends to this folder
+        identity = _identity(spec, spec_path)
+        check_sweep_out(out, identity, str(spec_path))
         done = read_rows(log)
         todo = [c for c in cases if c.case_id not in done]
         with (
@@ -550,6 +596,7 @@ def run_sweep(
                 total=len(cases), initial=len(cases) - len(todo), unit="run", disable=not progress
             ) as bar,
         ):
+            record_identity(out, identity)  # the executor is up: the sweep starts
             rows = _execute(pool, _worker_base(base, scheduler), spec.overrides, todo, batch)
             _record(rows, fh, bar, done)
         rows = sorted(
@@ -565,7 +612,9 @@ def _open_log(log: Path, done: dict[str, dict[str, Any]]) -> Iterator[TextIO]:
     """``cases.jsonl`` opened to append, its folder made and a torn last line dropped."""
     log.parent.mkdir(parents=True, exist_ok=True)
     if log.exists() and not log.read_bytes().endswith(b"\n"):  # torn tail of a killed run
-        log.write_text("".join(json.dumps(r, allow_nan=False) + "\n" for r in done.values()))
+        tmp = log.with_name(log.name + ".partial")  # rewritten whole, or not at all
+        tmp.write_text("".join(json.dumps(r, allow_nan=False) + "\n" for r in done.values()))
+        os.replace(tmp, log)
     with open(log, "a", encoding="utf-8") as fh:
         yield fh
 
@@ -595,9 +644,43 @@ def _executor(
     return _process_pool(workers)
 
 
+PR_SET_PDEATHSIG = 1
+"""``prctl`` option: the signal the kernel sends a process when its parent dies (Linux)."""
+
+
+def _worker_init(parent: int) -> None:
+    """In each worker process: end it when the sweep's process ends, however it ends
+    (``kill -9`` included), so no worker outlives its sweep holding its terminal or pipes.
+
+    On Linux the kernel kills it (``prctl(PR_SET_PDEATHSIG, SIGKILL)``); everywhere a
+    daemon thread waits on the pipe to the parent and exits the process when it closes.
+    """
+    if sys.platform.startswith("linux"):
+        with suppress(OSError, AttributeError):
+            libc = ctypes.CDLL(None, use_errno=True)
+            libc.prctl(PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
+    if os.getppid() != parent:  # the parent died before the request took effect
+        os._exit(1)
+    process = multiprocessing.parent_process()
+    sentinel = getattr(process, "sentinel", None)
+    if sentinel is None:
+        return
+
+    def watch() -> None:
+        multiprocessing.connection.wait([sentinel])
+        os._exit(1)
+
+    threading.Thread(target=watch, name="parent-watchdog", daemon=True).start()
+
+
 @contextmanager
 def _process_pool(workers: int) -> Iterator[Executor]:
-    pool = ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn"))
+    pool = ProcessPoolExecutor(
+        max_workers=workers,
+        mp_context=get_context("spawn"),
+        initializer=_worker_init,
+        initargs=(os.getpid(),),
+    )
     try:
         yield pool
     except BaseException:  # Ctrl-C, SIGTERM, an error: stop the running cases too
@@ -679,6 +762,9 @@ def merge_shards(
     out = Path(out_dir)
     ordered = sorted(rows.values(), key=lambda r: r["index"])
     with folder_lock(out):
+        identity = _identity(spec, spec_path)
+        check_sweep_out(out, identity, str(spec_path))
+        record_identity(out, identity)
         tmp = out / "cases.jsonl.partial"
         with open(tmp, "w", encoding="utf-8") as fh:
             fh.writelines(json.dumps(r, allow_nan=False) + "\n" for r in ordered)
@@ -836,7 +922,7 @@ def run_sweep_command(args: argparse.Namespace) -> int:
         raise ConfigError(f"got {args.workers}, need 1 to {MAX_WORKERS}", source="--workers")
     if not 1 <= args.batch <= MAX_BATCH:
         raise ConfigError(f"got {args.batch}, need 1 to {MAX_BATCH}", source="--batch")
-    if not args.scheduler_timeout > 0:
+    if not (args.scheduler_timeout > 0 and math.isfinite(args.scheduler_timeout)):
         raise ConfigError(
             f"got {args.scheduler_timeout}, need a number of seconds > 0",
             source="--scheduler-timeout",

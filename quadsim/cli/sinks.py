@@ -38,9 +38,11 @@ __all__ = [
     "load_run",
     "prepare",
     "run_command",
-    "run_sinks",
+    "run_video",
     "screenshot",
+    "stream_sinks",
     "viewer_executable",
+    "write_recording_file",
 ]
 
 COMMANDS = ("render", "view")
@@ -52,6 +54,8 @@ _SETTLE_WAIT = 4.0
 """s for the viewer to draw at the new time and fade its start-up notifications."""
 
 RECORDING_NAME = "run.rrd"
+VIDEO_SUFFIXES = (".mp4", ".mov", ".mkv")
+"""Containers ``quadsim render --out`` writes H.264 video into."""
 CAMERAS = ("track", "chase", "deck", "side", "fixed", "free")
 """``quadsim.sinks.video.CAMERAS``, repeated here so the parser needs no MuJoCo import."""
 VIEW_DEFAULTS = {"azimuth": 160.0, "elevation": -28.0, "distance": 4.0}
@@ -92,8 +96,21 @@ def load_run(run_dir: Path) -> tuple[Telemetry, Scenario]:
 
 
 # ---------------------------------------------------------------------------- arguments
+def _finite(text: str) -> float:
+    """A finite number (argparse type): ``nan`` and ``inf`` are refused."""
+    import math
+
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"expected a finite number, got {text}")
+    return value
+
+
 def _positive(text: str) -> float:
-    value = float(text)
+    value = _finite(text)
     if not value > 0.0:
         raise argparse.ArgumentTypeError(f"must be > 0, got {text}")
     return value
@@ -124,8 +141,8 @@ def _add_video_options(parser: argparse.ArgumentParser) -> None:
     g.add_argument(
         "--speed", type=_positive, default=1.0, help="simulated s per video s (default 1)"
     )
-    g.add_argument("--t-start", type=float, default=0.0, help="first simulated time, s")
-    g.add_argument("--t-end", type=float, help="last simulated time, s (default: the end)")
+    g.add_argument("--t-start", type=_finite, default=0.0, help="first simulated time, s")
+    g.add_argument("--t-end", type=_finite, help="last simulated time, s (default: the end)")
     g.add_argument(
         "--shadows",
         action=argparse.BooleanOptionalAction,
@@ -135,14 +152,14 @@ def _add_video_options(parser: argparse.ArgumentParser) -> None:
     )
     g.add_argument(
         "--azimuth",
-        type=float,
+        type=_finite,
         default=VIEW_DEFAULTS["azimuth"],
         help="view direction of the track, free and fixed cameras, deg about world z "
         "(default %(default)g; 0 looks along +x, 90 along +y)",
     )
     g.add_argument(
         "--elevation",
-        type=float,
+        type=_finite,
         default=VIEW_DEFAULTS["elevation"],
         help="view elevation of those cameras, deg (default %(default)g; negative: from above)",
     )
@@ -184,7 +201,7 @@ def add_sink_arguments(parser: argparse.ArgumentParser) -> None:
     )
     g.add_argument(
         "--rerun-rate",
-        type=float,
+        type=_finite,
         default=50.0,
         metavar="HZ",
         help="sample rate of the 3-D scene (default 50; plots keep every step; 0: all)",
@@ -209,7 +226,7 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
         "with --still); a .png writes one still at --t-start",
     )
     render.add_argument(
-        "--still", type=float, metavar="T", help="write one PNG frame at simulated time T, s"
+        "--still", type=_finite, metavar="T", help="write one PNG frame at simulated time T, s"
     )
     render.add_argument("--overwrite", action="store_true", help="replace an existing output file")
     _add_video_options(render)
@@ -224,7 +241,26 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
         metavar="PNG",
         help="save a screenshot of the default layout with a headless viewer, then quit",
     )
-    view.add_argument("--at", type=float, help="simulated time for --screenshot, s (default end)")
+    view.add_argument("--at", type=_finite, help="simulated time for --screenshot, s (default end)")
+
+
+MAX_FRAMES = 1_000_000
+"""Most frames one video may have (9 h at 30 fps), checked before any is rendered."""
+
+
+def check_frames(telemetry: Telemetry, options: VideoOptions) -> None:
+    """ConfigError (exit 2) for a video of more than :data:`MAX_FRAMES` frames, counted from
+    the time window, ``--fps`` and ``--speed`` without making them."""
+    end = float(telemetry["time"][-1]) if telemetry.rows else 0.0
+    t_end = end if options.t_end is None else min(options.t_end, end)
+    frames = max(t_end - options.t_start, 0.0) * options.fps / options.speed + 1
+    if frames > MAX_FRAMES:
+        raise ConfigError(
+            f"the video would have {frames:,.0f} frames ({t_end - options.t_start:g} s simulated "
+            f"at --fps {options.fps:g} and --speed {options.speed:g}), more than the "
+            f"{MAX_FRAMES:,} allowed; lower --fps, raise --speed or shorten --t-start/--t-end",
+            source="command line",
+        )
 
 
 def _video_options(args: argparse.Namespace) -> VideoOptions:
@@ -263,16 +299,22 @@ def prepare(args: argparse.Namespace) -> None:
 
 
 # ------------------------------------------------------------------------------ running
-def run_sinks(args: argparse.Namespace, result: RunResult, out_dir: Path) -> list[str]:
-    """Write the sinks ``args`` asks for from a finished run; returns the file names
-    written into ``out_dir`` (for the summary line)."""
-    written: list[str] = []
-    tel, scenario = result.telemetry, result.scenario
-    if args.rerun:
-        from quadsim.sinks.recording import write_recording
+def write_recording_file(args: argparse.Namespace, result: RunResult, out_dir: Path) -> list[str]:
+    """``--rerun``: write ``run.rrd`` (under a temporary name, then renamed); returns its
+    name."""
+    from quadsim.sinks.recording import write_recording
 
-        write_recording(tel, scenario, out_dir / RECORDING_NAME, scene_rate=args.rerun_rate)
-        written.append(RECORDING_NAME)
+    tmp = out_dir / "run.partial.rrd"
+    try:
+        write_recording(result.telemetry, result.scenario, tmp, scene_rate=args.rerun_rate)
+        os.replace(tmp, out_dir / RECORDING_NAME)
+    finally:
+        tmp.unlink(missing_ok=True)
+    return [RECORDING_NAME]
+
+
+def stream_sinks(args: argparse.Namespace, result: RunResult) -> list[str]:
+    """``--rerun-spawn`` / ``--rerun-connect``: stream the run to a viewer (no file)."""
     spawn = args.rerun_spawn and _has_display()
     if args.rerun_spawn and not spawn:
         print(
@@ -285,22 +327,24 @@ def run_sinks(args: argparse.Namespace, result: RunResult, out_dir: Path) -> lis
 
         try:
             stream_recording(
-                tel, scenario, spawn=spawn, connect=args.rerun_connect, scene_rate=args.rerun_rate
+                result.telemetry,
+                result.scenario,
+                spawn=spawn,
+                connect=args.rerun_connect,
+                scene_rate=args.rerun_rate,
             )
         except QuadsimError as exc:
             print(f"quadsim: warning: {exc}", file=sys.stderr)
-    if args.video:
-        written.append(_run_video(args, result, out_dir))
-    return written
+    return []
 
 
-def _run_video(args: argparse.Namespace, result: RunResult, out_dir: Path) -> str:
+def run_video(args: argparse.Namespace, result: RunResult, out_dir: Path) -> str:
     """Render ``--video``; returns the file name. A missing OpenGL backend is one paragraph
     (exit 2) that lists the run's outputs already written."""
     try:
         gl.configure()
     except gl.GLUnavailableError as exc:
-        done = ", ".join(sorted(p.name for p in out_dir.iterdir()))
+        done = ", ".join(sorted(p.name for p in out_dir.iterdir() if not p.name.startswith(".")))
         raise gl.GLUnavailableError(
             f"--video: {exc.detail}. The run itself finished; its other outputs are in "
             f"{out_dir}/ ({done}); render the video later with 'quadsim render {out_dir}'",
@@ -309,6 +353,7 @@ def _run_video(args: argparse.Namespace, result: RunResult, out_dir: Path) -> st
     from quadsim.sinks.video import render_video
 
     name = video_name(args.camera)
+    check_frames(result.telemetry, _video_options(args))
     render_video(
         result.telemetry,
         result.scenario,
@@ -335,6 +380,16 @@ def _output_path(args: argparse.Namespace) -> Path:
         out = args.run_dir / still_name(args.camera, args.still)
     else:
         out = args.run_dir / video_name(args.camera)
+    from quadsim.sinks.outputs import check_target
+
+    check_target(out)
+    still = args.still is not None or out.suffix.lower() == ".png"
+    if not still and out.suffix.lower() not in VIDEO_SUFFIXES:
+        raise ConfigError(
+            f"{out}: a video is written as {', '.join(VIDEO_SUFFIXES)} (or a still as .png), "
+            f"not {out.suffix or 'a name without a suffix'}; choose such an --out",
+            source="--out",
+        )
     if out.exists() and not args.overwrite:
         raise ConfigError(
             f"{out} exists; expected a new file: pass --overwrite to replace it, or --out "
@@ -363,6 +418,7 @@ def _cmd_render(args: argparse.Namespace) -> int:
         render_still(telemetry, scenario, out, options)
         print(f"still      {out} (t = {options.t_start:g} s, camera {options.camera})")
         return 0
+    check_frames(telemetry, options)
     start = time.perf_counter()
     frames = render_video(telemetry, scenario, out, options, progress=wanted(args.quiet))
     elapsed = time.perf_counter() - start
@@ -396,11 +452,20 @@ def _recording_path(run_dir: Path) -> tuple[Path, str]:
         return path, ""
     from quadsim.sinks.recording import write_recording
 
-    write_recording(telemetry, scenario, path)
+    tmp = run_dir / "run.partial.rrd"  # renamed when whole
+    try:
+        write_recording(telemetry, scenario, tmp)
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)
     return path, " (written from telemetry.npz)"
 
 
 def _cmd_view(args: argparse.Namespace) -> int:
+    if args.screenshot is not None:
+        from quadsim.sinks.outputs import check_target
+
+        check_target(args.screenshot, source="--screenshot")
     path, written = _recording_path(args.run_dir)
     viewer = viewer_executable()
     if written and (args.screenshot is not None or (viewer is not None and _has_display())):
