@@ -80,6 +80,18 @@ SIGNAL_NAMES: dict[str, str] = {
 }
 """Plain name of each channel signal and cascade internal, as figures write it."""
 
+DISTURBANCE_NAMES: dict[str, str] = {
+    "constant": "constant force",
+    "step": "step",
+    "one_minus_cos": "1-cos gust",
+    "paper_gust": "gust",
+    "white_noise": "white noise",
+    "dryden": "Dryden turbulence",
+    "wind": "wind",
+}
+"""Plain name of each disturbance ``type:``, as pictures write it (a registered type of
+another name is shown by that name)."""
+
 
 def channel_signal_label(name: str) -> str:
     """Plain name of the internal ``name`` (``"x.z3"`` -> ``"x: z3 (disturbance)"``); a name

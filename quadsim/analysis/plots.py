@@ -23,19 +23,14 @@ take-off the ground phase (rotors idle, no attitude control, ``controllers/kerne
 shaded grey and no attitude target is drawn there, since the controller has none.
 
 Axis labels come from :mod:`quadsim.units` (names and units); the margins are fixed in
-inches (no layout solver), and :func:`plot_runs` draws half of the figures in a second,
-forked process where it can, or all of them in the two workers :func:`figure_workers`
-started while the run was simulated (they import matplotlib meanwhile). matplotlib is
-imported lazily (this module is imported by the CLI).
+inches (no layout solver). matplotlib is imported lazily (this module is imported by the
+CLI).
 """
 
 from __future__ import annotations
 
 import math
-import multiprocessing
-from collections.abc import Callable, Iterator, Sequence
-from concurrent.futures import Future, ProcessPoolExecutor, as_completed
-from contextlib import contextmanager
+from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -403,118 +398,17 @@ def rotor_forces(
     return _finish(fig, path, title)
 
 
-_JOBS: list[tuple[Callable[..., Path | None], tuple]] = []
-"""The figures :func:`plot_runs` is drawing; a forked worker reads them from here."""
-
-
-def _draw(index: int) -> Path | None:
-    function, args = _JOBS[index]
-    return function(*args)
-
-
-def _worker(
-    workers: int = 1, initializer: Callable[[], object] | None = None
-) -> ProcessPoolExecutor | None:
-    """``workers`` forked processes (they inherit what this one imported), or None where
-    processes cannot be forked."""
-    if "fork" not in multiprocessing.get_all_start_methods():
-        return None
-    try:
-        return ProcessPoolExecutor(
-            max_workers=workers,
-            mp_context=multiprocessing.get_context("fork"),
-            initializer=initializer,
-        )
-    except (OSError, NotImplementedError):
-        return None
-
-
-def _figure_worker() -> None:
-    """A figure worker's start: Ctrl-C and termination are the parent's to handle (it
-    shuts the workers down), then matplotlib is imported."""
-    import signal
-
-    for name in ("SIGINT", "SIGTERM", "SIGHUP"):
-        if hasattr(signal, name):
-            signal.signal(getattr(signal, name), signal.SIG_IGN)
-    _pyplot()
-
-
-_WORKERS: list[ProcessPoolExecutor] = []
-"""The workers of the innermost :func:`figure_workers` block."""
-
-
-def _call(function: Callable[..., Path | None], args: tuple) -> Path | None:
-    return function(*args)
-
-
-@contextmanager
-def figure_workers(enabled: bool = True) -> Iterator[None]:
-    """Fork two figure workers now, which import matplotlib while the caller goes on (to
-    simulate); :func:`plot_runs` inside the block draws every figure in them. Nothing
-    (plot_runs as without it) where processes cannot be forked or not ``enabled``."""
-    pool = _worker(2, initializer=_figure_worker) if enabled else None
-    if pool is None:
-        yield
-        return
-    for _ in range(2):
-        pool.submit(int)  # start both now: their initializer imports matplotlib
-    _WORKERS.append(pool)
-    try:
-        yield
-    finally:
-        _WORKERS.remove(pool)
-        pool.shutdown(wait=False, cancel_futures=True)
-
-
-def _draw_in(pool: ProcessPoolExecutor, jobs: list, bar) -> list[Path | None]:
-    """Every job's figure drawn in ``pool`` (a lost worker's here)."""
-    out: list[Path | None] = [None] * len(jobs)
-    futures = {pool.submit(_call, f, args): i for i, (f, args) in enumerate(jobs)}
-    for future in as_completed(futures):
-        i = futures[future]
-        try:
-            out[i] = future.result()
-        except Exception:  # a worker lost (killed, out of memory): draw it here
-            out[i] = _call(*jobs[i])
-        bar.update()
-    return out
-
-
 def _draw_all(jobs: list, progress: bool) -> list[Path | None]:
-    """Every job's figure: in the :func:`figure_workers` if started, else every second one
-    in a forked worker while this process draws the others; a bar over the figures when
-    ``progress``."""
+    """Every job's figure, in this process (a signal during one interrupts the figures
+    stage at once, ``docs/reliability.md``); a bar over the figures when ``progress``."""
     from quadsim.sinks.progress import runs_bar
 
+    out: list[Path | None] = []
     with runs_bar(len(jobs), enabled=progress, desc="figures", unit="figure") as bar:
-        if _WORKERS:
-            return _draw_in(_WORKERS[-1], jobs, bar)
-        _JOBS[:] = jobs
-        out: list[Path | None] = [None] * len(jobs)
-        try:
-            _pyplot()  # imported before the fork: the worker inherits it
-            pool = _worker() if len(jobs) > 1 else None
-            remote: dict[int, Future] = {}
-            try:
-                if pool is not None:
-                    remote = {i: pool.submit(_draw, i) for i in range(1, len(jobs), 2)}
-                for i in range(len(jobs)):
-                    if i not in remote:
-                        out[i] = _draw(i)
-                        bar.update()
-                for i, future in remote.items():
-                    try:
-                        out[i] = future.result()
-                    except Exception:  # a worker lost (killed, out of memory): draw it here
-                        out[i] = _draw(i)
-                    bar.update()
-            finally:
-                if pool is not None:
-                    pool.shutdown(cancel_futures=True)
-        finally:
-            _JOBS.clear()
-        return out
+        for function, args in jobs:
+            out.append(function(*args))
+            bar.update()
+    return out
 
 
 def plot_runs(

@@ -133,7 +133,6 @@ def _overrides(args: argparse.Namespace) -> list[str]:
 
 def _cmd_scenario(args: argparse.Namespace) -> int:
     sinks.prepare(args)  # chooses MUJOCO_GL before mujoco is imported
-    from quadsim.analysis.plots import figure_workers
     from quadsim.config.scenario import load_scenario
     from quadsim.sim.controller_factory import build_scenario_step_controller
     from quadsim.sim.result import RunStatus
@@ -146,10 +145,7 @@ def _cmd_scenario(args: argparse.Namespace) -> int:
     controller = build_scenario_step_controller([scenario])
     out_dir = args.out or default_run_dir(scenario.name)
     needed = run_folder.telemetry_bytes(scenario.n_control_steps, len(controller.internal_names))
-    with (
-        run_folder.claim(out_dir, overwrite=args.overwrite, needed_bytes=needed),
-        figure_workers(enabled=args.plots),  # import matplotlib while the run simulates
-    ):
+    with run_folder.claim(out_dir, overwrite=args.overwrite, needed_bytes=needed):
         result = None
         try:
             with progress_bar(scenario.duration, enabled=wanted(args.quiet)) as bar:

@@ -32,6 +32,7 @@ import numpy as np
 from quadsim.config.scenario import Scenario
 from quadsim.disturbances import DISTURBANCES
 from quadsim.sim.telemetry import Telemetry
+from quadsim.units import DISTURBANCE_NAMES
 
 __all__ = [
     "ARROW_DRAWN_FRACTION",
@@ -252,12 +253,14 @@ def dress_model(model: mujoco.MjModel) -> None:
 
 
 def _disturbance_names(scenario: Scenario) -> list[tuple[float, float, str]]:
-    """(start, end, type name) of every disturbance of ``scenario``."""
+    """(start, end, plain name) of every disturbance of ``scenario``
+    (:data:`quadsim.units.DISTURBANCE_NAMES`)."""
     names = {cls: name for name, cls in DISTURBANCES.items()}
     out = []
     for d in scenario.disturbances:
         end = scenario.duration if d.end is None else d.end
-        out.append((d.start, end, names.get(type(d), type(d).__name__)))
+        name = names.get(type(d), type(d).__name__)
+        out.append((d.start, end, DISTURBANCE_NAMES.get(name, name)))
     return out
 
 

@@ -123,7 +123,7 @@ def test_overwrite_leaves_only_the_new_run(pristine_run: Path, tmp_path: Path, c
     )  # fmt: skip
     assert code == 0, err
     names = sorted(p.name for p in out.iterdir())
-    assert names == [".lock", "complete.json", "metrics.json", "run.json", "telemetry.npz"]
+    assert names == ["complete.json", "metrics.json", "run.json", "telemetry.npz"]
     run_folder.read_run(out)
 
 

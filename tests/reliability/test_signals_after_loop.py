@@ -70,7 +70,7 @@ def test_a_signal_in_a_stage_after_the_loop_leaves_a_folder_that_says_what_it_ho
     after = list(marker["stages"])[list(marker["stages"]).index(stage) + 1 :]
     assert all(marker["stages"][s].startswith("skipped") for s in after)
     left = sorted(p.name for p in out.iterdir())
-    assert left == sorted([".lock", "complete.json", "telemetry.npz", "run.json", *before])
+    assert left == sorted(["complete.json", "telemetry.npz", "run.json", *before])
     run = read_run(out)  # the telemetry is complete: readers take it
     assert run.telemetry.rows == run.info["summary"]["rows"] == 600
     assert run_cli(["export", str(out), "--out", str(tmp_path / "t.csv")], capsys)[0] == 0

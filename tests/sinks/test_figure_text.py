@@ -25,10 +25,9 @@ ALLOWED = {"tilted_deck"}
 
 @pytest.fixture
 def kept(monkeypatch: pytest.MonkeyPatch):
-    """Figures drawn here stay open (no worker process); yields a getter of them."""
+    """Figures drawn here stay open; yields a getter of them."""
     plt.close("all")
     monkeypatch.setattr(plt, "close", lambda *a, **k: None)
-    monkeypatch.setattr(plots, "_worker", lambda *a, **k: None)
     yield lambda: [plt.figure(n) for n in plt.get_fignums()]
     monkeypatch.undo()
     plt.close("all")
@@ -85,7 +84,9 @@ def _raw_keys(fig, allowed: set[str]) -> list[str]:
 
 @pytest.mark.parametrize("name", sorted(list_scenarios()))
 def test_run_figures_keep_their_text_inside(name: str, kept, tmp_path) -> None:
-    scenario, _ = load_scenario(name, overrides=["duration=1.2"])
+    landing = load_scenario(name)[0].landing  # a landing must begin within the run
+    duration = 1.2 if landing is None else landing.start + 1.2
+    scenario, _ = load_scenario(name, overrides=[f"duration={duration}"])
     result = run([scenario])[0]
     runs = [(result.controller_name, result.telemetry)]
     if name == "tilted_deck":  # two runs: titled rotor panels and a longer legend

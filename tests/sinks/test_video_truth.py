@@ -198,3 +198,17 @@ def test_the_command_line_renders_in_hd_with_charts(tmp_path) -> None:
     args = build_parser().parse_args(["render", str(tmp_path), "--charts", "rotors,attitude"])
     assert args.charts == ("rotors", "attitude")
     assert build_parser().parse_args(["render", str(tmp_path), "--no-charts"]).charts == ()
+
+
+def test_disturbance_labels_are_plain_words() -> None:
+    """The arrow's label names each disturbance type in words (``quadsim.units``), every
+    built-in type has one, and none is a raw ``snake_case`` key."""
+    from quadsim.config.scenario import load_scenario
+    from quadsim.disturbances import DISTURBANCES
+    from quadsim.sinks.video_marks import _disturbance_names
+    from quadsim.units import DISTURBANCE_NAMES
+
+    assert set(DISTURBANCE_NAMES) == set(DISTURBANCES)
+    names = [n for _, _, n in _disturbance_names(load_scenario("tilted_deck")[0])]
+    assert "1-cos gust" in names, names
+    assert not any("_" in n for n in [*names, *DISTURBANCE_NAMES.values()])
