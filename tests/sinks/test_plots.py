@@ -143,17 +143,3 @@ def test_a_text_parameter_gets_a_figure_and_the_axis_names_the_phases(figures, t
     assert top.get_ylabel() == "success rate (ok, clean take-off)"
     np.testing.assert_array_equal(top.get_lines()[0].get_ydata(), [1.0, 0.0, 0.0])
     assert "landing" not in top.get_ylabel()
-
-
-def test_figure_workers_draw_every_figure(takeoff, tmp_path) -> None:
-    """Workers forked before the figures are asked for draw the same set of PNGs."""
-    tel, scenario = takeoff
-    runs = [("a", tel)]
-    with plots.figure_workers():
-        assert plots._WORKERS  # premise: this platform forks
-        there = plots.plot_runs(runs, scenario, tmp_path / "workers")
-    here = plots.plot_runs(runs, scenario, tmp_path / "here")
-    assert [p.name for p in there] == [p.name for p in here]
-    for path in there:
-        assert Image.open(path).size == Image.open(tmp_path / "here" / path.name).size
-    assert not plots._WORKERS

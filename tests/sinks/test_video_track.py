@@ -164,7 +164,7 @@ def test_disturbance_arrow_is_named_and_scaled(drifting) -> None:
     geoms = _scene_at(telemetry, scenario, 1.0)
     labelled = [g for g in geoms if g["label"]]
     assert len(labelled) == 1
-    assert labelled[0]["label"] == "constant 6.7 N"
+    assert labelled[0]["label"] == "constant force 6.7 N"  # quadsim.units.DISTURBANCE_NAMES
     colour = np.array(video_marks._DISTURBANCE_RGBA, dtype=np.float32)
     (arrow,) = [
         g
