@@ -18,3 +18,15 @@ def run_dir(tmp_path: Path, constant_thrust) -> Path:
     scenario, document = load_scenario(document)
     write_run(run_one(scenario, constant_thrust([1.05] * 4)), document, tmp_path)
     return tmp_path
+
+
+@pytest.fixture
+def figures(monkeypatch: pytest.MonkeyPatch):
+    """Keep every figure open; yields a function returning them, newest last."""
+    import matplotlib.pyplot as plt
+
+    plt.close("all")
+    monkeypatch.setattr(plt, "close", lambda *a, **k: None)
+    yield lambda: [plt.figure(n) for n in plt.get_fignums()]
+    monkeypatch.undo()
+    plt.close("all")

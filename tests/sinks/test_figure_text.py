@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import re
 
-import matplotlib.pyplot as plt
 import pytest
 from matplotlib.text import Text
 
@@ -21,16 +20,6 @@ RAW_KEY = re.compile(r"\b[a-z0-9]+_[a-z0-9_]+\b")
 """A snake_case identifier (``u_robust``, ``one_minus_cos``)."""
 ALLOWED = {"tilted_deck"}
 """Scenario names, which the titles quote."""
-
-
-@pytest.fixture
-def kept(monkeypatch: pytest.MonkeyPatch):
-    """Figures drawn here stay open; yields a getter of them."""
-    plt.close("all")
-    monkeypatch.setattr(plt, "close", lambda *a, **k: None)
-    yield lambda: [plt.figure(n) for n in plt.get_fignums()]
-    monkeypatch.undo()
-    plt.close("all")
 
 
 def _undrawn_tick_labels(fig) -> set[int]:
@@ -83,7 +72,7 @@ def _raw_keys(fig, allowed: set[str]) -> list[str]:
 
 
 @pytest.mark.parametrize("name", sorted(list_scenarios()))
-def test_run_figures_keep_their_text_inside(name: str, kept, tmp_path) -> None:
+def test_run_figures_keep_their_text_inside(name: str, figures, tmp_path) -> None:
     landing = load_scenario(name)[0].landing  # a landing must begin within the run
     duration = 1.2 if landing is None else landing.start + 1.2
     scenario, _ = load_scenario(name, overrides=[f"duration={duration}"])
@@ -92,15 +81,15 @@ def test_run_figures_keep_their_text_inside(name: str, kept, tmp_path) -> None:
     if name == "tilted_deck":  # two runs: titled rotor panels and a longer legend
         runs.append(("second", result.telemetry))
     written = plots.plot_runs(runs, scenario, tmp_path)
-    figures = kept()
-    assert len(figures) == len(written) >= 5
-    for fig in figures:
+    drawn = figures()
+    assert len(drawn) == len(written) >= 5
+    for fig in drawn:
         fig.canvas.draw()
         assert _outside(fig) == [], fig.get_suptitle()
         assert _raw_keys(fig, {name, result.controller_name}) == [], fig.get_suptitle()
 
 
-def test_rotor_force_legend_clears_the_limit_lines(kept, tmp_path) -> None:
+def test_rotor_force_legend_clears_the_limit_lines(figures, tmp_path) -> None:
     scenario, _ = load_scenario("tilted_deck", overrides=["duration=1.2"])
     result = run([scenario])[0]
     from quadsim.physics.from_scenario import thrust_limits
@@ -108,7 +97,7 @@ def test_rotor_force_legend_clears_the_limit_lines(kept, tmp_path) -> None:
     plots.rotor_forces(
         [("a", result.telemetry)], tmp_path / "r.png", "t", (), thrust_limits(scenario)
     )
-    fig = kept()[-1]
+    fig = figures()[-1]
     fig.canvas.draw()
     ax = fig.axes[0]
     renderer = fig.canvas.get_renderer()
@@ -116,7 +105,7 @@ def test_rotor_force_legend_clears_the_limit_lines(kept, tmp_path) -> None:
     assert legend.y0 >= ax.get_window_extent(renderer).y1 - 1  # above the panel
 
 
-def test_observer_figure_says_why_z3_is_zero_on_the_deck(kept, tmp_path) -> None:
+def test_observer_figure_says_why_z3_is_zero_on_the_deck(figures, tmp_path) -> None:
     scenario, _ = load_scenario("tilted_deck", overrides=["duration=2.5"])
     result = run([scenario])[0]
     tel = result.telemetry
@@ -124,13 +113,13 @@ def test_observer_figure_says_why_z3_is_zero_on_the_deck(kept, tmp_path) -> None
     assert reset[0] and not reset[-1]  # premise: on the deck, then airborne
     assert (tel.internal("y.z3")[reset] == 0.0).all()
     plots.observer_z3([("a", tel)], tmp_path / "z.png", "t", (), 2.0, (0.02, 0.02, 0.04))
-    fig = kept()[-1]
+    fig = figures()[-1]
     labels = fig.axes[1].get_legend_handles_labels()[1] + fig.axes[0].get_legend_handles_labels()[1]
     assert any("re-initialised" in label for label in labels)
     assert any("re-initialised every sample" in t.get_text() for t in fig.texts)
 
 
-def test_sweep_figures_keep_their_text_inside(kept, tmp_path) -> None:
+def test_sweep_figures_keep_their_text_inside(figures, tmp_path) -> None:
     from quadsim.sinks import sweep_maps, sweep_plots
 
     rows = [
@@ -156,9 +145,9 @@ def test_sweep_figures_keep_their_text_inside(kept, tmp_path) -> None:
     sweep_plots.plot_sweep(rows, tmp_path, metric="takeoff.time_to_level_s")
     spec = sweep_maps.MapSpec(x=("deck.roll_deg",), y="disturbances.0.force.1")
     sweep_maps.plot_map(rows, tmp_path, spec)
-    figures = kept()
-    assert len(figures) == 4  # mode, gust, roll; the map
-    for fig in figures:
+    drawn = figures()
+    assert len(drawn) == 4  # mode, gust, roll; the map
+    for fig in drawn:
         fig.canvas.draw()
         assert _outside(fig) == [], fig.get_suptitle()
         assert _raw_keys(fig, {"rbf-adrc"}) == [], fig.get_suptitle()

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib.pyplot as plt
 import numpy as np
 import pytest
 from PIL import Image
@@ -28,16 +27,6 @@ def takeoff():
     scenario, _ = load_scenario("tilted_deck", overrides=["duration=1.5"])
     result = run_one(scenario, build_scenario_controller(scenario))
     return result.telemetry, scenario
-
-
-@pytest.fixture
-def figures(monkeypatch: pytest.MonkeyPatch):
-    """Keep every figure open; yields a function returning them, newest last."""
-    plt.close("all")
-    monkeypatch.setattr(plt, "close", lambda *a, **k: None)
-    yield lambda: [plt.figure(n) for n in plt.get_fignums()]
-    monkeypatch.undo()
-    plt.close("all")
 
 
 def test_trajectory_has_equal_axes_and_start_end_markers(takeoff, figures, tmp_path) -> None:
